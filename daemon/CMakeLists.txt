@@ -1,1 +1,16 @@
+# yawscan_daemon: the pipeline threads, real-time toolkit (rt/), control socket, systemd
+# notify and the Daemon; yawscand is its executable.
+yawscan_library(yawscan_daemon
+  SOURCES
+    src/rt/log_drain.cpp src/rt/periodic_loop.cpp src/rt/rt_thread.cpp src/rt/thread_setup.cpp
+    src/control_protocol.cpp src/control_server.cpp src/daemon.cpp src/heartbeat_monitor.cpp
+    src/logging.cpp src/notifier.cpp
+  PUBLIC_DEPS yawscan_core yawscan_drivers yawscan_config readerwriterqueue nlohmann_json::nlohmann_json
+              spdlog::spdlog Threads::Threads
+  PRIVATE_DEPS PkgConfig::SYSTEMD)
+target_compile_definitions(yawscan_daemon PRIVATE YAWSCAN_VERSION="${PROJECT_VERSION}")
 
+add_executable(yawscand src/main.cpp)
+target_link_libraries(yawscand PRIVATE yawscan_daemon CLI11::CLI11)
+yawscan_target_options(yawscand)
+install(TARGETS yawscand RUNTIME DESTINATION bin)

@@ -1,0 +1,334 @@
+// Daemon (see header).
+#include "yawscan/daemon/daemon.hpp"
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/signalfd.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <spdlog/spdlog.h>
+
+#include "yawscan/config/loader.hpp"
+#include "yawscan/daemon/control_protocol.hpp"
+#include "yawscan/daemon/logging.hpp"
+#include "yawscan/daemon/rt/clock.hpp"
+
+#ifndef YAWSCAN_VERSION
+#define YAWSCAN_VERSION "0.0.0"
+#endif
+
+namespace yawscan::daemon {
+
+using namespace std::chrono_literals;
+
+const char* version() { return YAWSCAN_VERSION; }
+
+namespace {
+
+// The threads of the pipeline, in the order they start.
+std::vector<std::pair<std::string, const config::ThreadSpec*>> thread_list(const config::ThreadsConfig& t) {
+  return {{"lms_rx", &t.lms_rx}, {"can_rx", &t.can_rx}, {"gpio_rx", &t.gpio_rx}, {"assembler", &t.assembler}};
+}
+
+// Sections whose change needs the pipeline restarted on reload.
+std::string pipeline_fingerprint(const config::YawscanConfig& c) {
+  config::YawscanConfig only;
+  only.threads = c.threads;
+  only.memory = c.memory;
+  only.log.rt_ring_capacity = c.log.rt_ring_capacity;
+  return config::to_yaml(only);
+}
+
+std::string daemon_fingerprint(const config::YawscanConfig& c) {
+  config::YawscanConfig only;
+  only.daemon = c.daemon;
+  return config::to_yaml(only);
+}
+
+double seconds_since(core::MonoTime then, core::MonoTime now) { return core::to_seconds(now - then); }
+
+}  // namespace
+
+Daemon::Daemon(std::string config_path, config::YawscanConfig config)
+    : config_path_(std::move(config_path)),
+      config_(std::move(config)),
+      drain_(std::chrono::milliseconds(config_.log.drain_period_ms)),
+      monitor_(std::chrono::milliseconds(config_.supervisor.stall_timeout_ms)) {}
+
+Daemon::~Daemon() {
+  if (signal_fd_ >= 0) ::close(signal_fd_);
+}
+
+bool Daemon::start() {
+  started_ = mono_now();
+  memory_ = setup_memory(config_.memory);
+  if (config_.memory.lock && !memory_.locked) {
+    spdlog::warn("memory locking refused ({}); running on with pageable memory", memory_.lock_error);
+  }
+  drain_.start();
+  start_pipeline();
+
+  ControlServer::Options opts{config_.daemon.control_socket,
+                              config::parse_file_mode(config_.daemon.control_socket_mode),
+                              config_.daemon.control_socket_group, 16};
+  auto server = ControlServer::open(opts, [this](const nlohmann::json& r) { return handle(r); });
+  if (!server) {
+    spdlog::error("control socket: {}", server.error().message);
+    return false;
+  }
+  control_ = std::move(*server);
+  control_->start();
+  spdlog::info("control: {}", control_->path());
+  return true;
+}
+
+void Daemon::start_pipeline() {
+  std::vector<std::unique_ptr<RtThread>> threads;
+  std::size_t refused = 0, started = 0;
+  std::string sched_error, affinity_error;
+  const auto stack = static_cast<std::size_t>(config_.memory.prefault_stack_kib) * 1024;
+  for (const auto& [name, spec] : thread_list(config_.threads)) {
+    if (!spec->enabled) continue;
+    auto t = std::make_unique<RtThread>(name, *spec, static_cast<std::size_t>(config_.log.rt_ring_capacity), stack);
+    drain_.add(name, &t->log());
+    const ThreadSetupResult r = t->start();
+    ++started;
+    if (!r.sched_error.empty()) {
+      ++refused;
+      sched_error = r.sched_error;
+    }
+    if (!r.affinity_error.empty()) affinity_error = name + ": " + r.affinity_error;
+    threads.push_back(std::move(t));
+  }
+  if (refused > 0 && !rt_warned_) {
+    spdlog::warn("real-time scheduling refused for {} of {} threads ({}); running on with normal scheduling",
+                 refused, started, sched_error);
+    rt_warned_ = true;
+  }
+  if (!affinity_error.empty() && !affinity_warned_) {
+    spdlog::warn("CPU affinity not applied ({}); the thread runs on any CPU", affinity_error);
+    affinity_warned_ = true;
+  }
+  spdlog::info("pipeline: {} threads started", started);
+  std::lock_guard lock(state_mutex_);
+  threads_ = std::move(threads);
+  monitor_.reset();
+}
+
+bool Daemon::stop_pipeline(std::chrono::milliseconds timeout) {
+  std::vector<std::unique_ptr<RtThread>> threads;
+  {
+    std::lock_guard lock(state_mutex_);
+    threads.swap(threads_);
+  }
+  for (auto& t : threads) t->request_stop();
+  const core::MonoTime deadline = mono_now() + timeout;
+  bool all = true;
+  for (auto& t : threads) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - mono_now());
+    if (t->join_for(std::max(left, 0ms))) {
+      drain_.remove(&t->log());
+    } else {
+      spdlog::error("thread {} did not stop within {} ms", t->name(), timeout.count());
+      all = false;
+      (void)t.release();  // detached and still running: it must keep its object
+    }
+  }
+  return all;
+}
+
+void Daemon::reload() {
+  notifier_.reloading();
+  spdlog::info("SIGHUP: reloading {}", config_path_);
+  auto loaded = config::load_config_file(config_path_);
+  const core::MonoTime now = mono_now();
+  if (!loaded) {
+    for (const auto& d : loaded.error()) spdlog::error("{}", d.to_string());
+    spdlog::error("reload refused: keeping the running configuration");
+    std::lock_guard lock(state_mutex_);
+    reload_ = ReloadInfo{false, config::to_string(loaded.error()), now};
+    notifier_.ready("running; last reload refused (invalid configuration)");
+    return;
+  }
+  const bool restart = pipeline_fingerprint(*loaded) != pipeline_fingerprint(config_);
+  if (daemon_fingerprint(*loaded) != daemon_fingerprint(config_)) {
+    spdlog::warn("reload: changes in the daemon section take effect at the next start");
+  }
+  set_log_level(loaded->log.level);
+  if (restart) {
+    spdlog::info("reload: thread configuration changed, restarting the pipeline");
+    stop_pipeline(std::chrono::milliseconds(config_.daemon.stop_timeout_ms));
+  }
+  {
+    std::lock_guard lock(state_mutex_);
+    const config::DaemonConfig kept = config_.daemon;
+    config_ = std::move(*loaded);
+    config_.daemon = kept;
+    monitor_ = HeartbeatMonitor(std::chrono::milliseconds(config_.supervisor.stall_timeout_ms));
+    ++generation_;
+    reload_ = ReloadInfo{true, "", now};
+  }
+  if (restart) {
+    MemorySetupResult memory = setup_memory(config_.memory);
+    {
+      std::lock_guard lock(state_mutex_);
+      memory_ = std::move(memory);
+    }
+    start_pipeline();
+  }
+  spdlog::info("reload: configuration generation {} in force", generation_);
+  notifier_.ready("running");
+}
+
+void Daemon::supervise(core::MonoTime now) {
+  std::vector<std::uint64_t> beats;
+  std::vector<std::string> names;
+  {
+    std::lock_guard lock(state_mutex_);
+    for (const auto& t : threads_) {
+      beats.push_back(t->counters().cycles.load(std::memory_order_relaxed));
+      names.push_back(t->name());
+    }
+  }
+  const auto verdict = monitor_.check(now, beats);
+  for (std::size_t i : verdict.newly_stalled) {
+    spdlog::error("thread {} stalled: no heartbeat for {} ms; the watchdog is no longer fed", names[i],
+                  config_.supervisor.stall_timeout_ms);
+  }
+  for (std::size_t i : verdict.recovered) spdlog::warn("thread {} is beating again", names[i]);
+  {
+    std::lock_guard lock(state_mutex_);
+    stalled_.clear();
+    for (std::size_t i : verdict.stalled) stalled_.push_back(names[i]);
+  }
+  if (auto interval = notifier_.watchdog_interval(); interval && verdict.all_alive && now >= next_watchdog_) {
+    notifier_.watchdog();
+    next_watchdog_ = now + *interval / 2;
+  }
+}
+
+int Daemon::run() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  for (int s : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&signals, s);
+  // Blocked before any thread exists, so only the signalfd below ever sees them.
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal_fd_ = ::signalfd(-1, &signals, SFD_CLOEXEC);
+  if (signal_fd_ < 0) {
+    spdlog::critical("signalfd: {}", std::strerror(errno));
+    return 1;
+  }
+  if (!start()) {
+    stop_pipeline(std::chrono::milliseconds(config_.daemon.stop_timeout_ms));
+    drain_.stop();
+    return 1;
+  }
+  notifier_.ready("running");
+  spdlog::info("yawscand {} ready (pid {})", version(), ::getpid());
+
+  std::chrono::milliseconds tick(config_.supervisor.check_period_ms);
+  if (auto interval = notifier_.watchdog_interval()) {
+    tick = std::min(tick, std::chrono::duration_cast<std::chrono::milliseconds>(*interval / 4));
+    spdlog::info("systemd watchdog: every {} ms", std::chrono::duration_cast<std::chrono::milliseconds>(*interval).count());
+  }
+  bool stopping = false;
+  while (!stopping) {
+    pollfd p{signal_fd_, POLLIN, 0};
+    const int rc = ::poll(&p, 1, static_cast<int>(std::max<long>(tick.count(), 1)));
+    if (rc > 0) {
+      signalfd_siginfo info{};
+      if (::read(signal_fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
+        if (info.ssi_signo == SIGHUP) {
+          reload();
+          tick = std::min(tick, std::chrono::milliseconds(config_.supervisor.check_period_ms));
+        } else {
+          spdlog::info("{}: stopping", info.ssi_signo == SIGTERM ? "SIGTERM" : "SIGINT");
+          stopping = true;
+        }
+      }
+    }
+    supervise(mono_now());
+  }
+
+  notifier_.stopping();
+  const core::MonoTime stop_started = mono_now();
+  if (control_) control_->stop();
+  const bool clean = stop_pipeline(std::chrono::milliseconds(config_.daemon.stop_timeout_ms));
+  drain_.stop();
+  control_.reset();
+  spdlog::info("stopped in {:.0f} ms{}", 1000.0 * seconds_since(stop_started, mono_now()),
+               clean ? "" : " (not clean: a thread did not stop)");
+  return clean ? 0 : 1;
+}
+
+nlohmann::json Daemon::handle(const nlohmann::json& request) {
+  const std::string cmd = request.at("cmd").get<std::string>();
+  if (cmd == "status") return status_json();
+  if (cmd == "version") return {{"ok", true}, {"version", version()}, {"protocol", kControlProtocolVersion}};
+  if (cmd == "reload") {
+    ::kill(::getpid(), SIGHUP);  // the main loop reloads, exactly as for a SIGHUP
+    return {{"ok", true}, {"reload", "requested"}};
+  }
+  return control_error("unknown command '" + cmd + "' (known: status, version, reload)");
+}
+
+nlohmann::json Daemon::status_json() {
+  const core::MonoTime now = mono_now();
+  std::lock_guard lock(state_mutex_);
+  nlohmann::json threads = nlohmann::json::array();
+  nlohmann::json rings = nlohmann::json::array();
+  std::uint64_t log_dropped = 0;
+  for (const auto& t : threads_) {
+    const LoopCounters& c = t->counters();
+    const auto cycles = c.cycles.load(std::memory_order_relaxed);
+    const auto sum = c.sum_latency_ns.load(std::memory_order_relaxed);
+    const RingCounters log = t->log().ring().counters();
+    log_dropped += log.dropped;
+    threads.push_back({
+        {"name", t->name()},
+        {"running", t->running()},
+        {"policy", t->setup().realtime ? "fifo" : "other"},
+        {"priority", t->setup().realtime ? t->spec().priority : 0},
+        {"cpus", t->spec().cpus},
+        {"pinned", t->setup().pinned},
+        {"period_us", t->spec().period_us},
+        {"heartbeat", cycles},
+        {"cycles", cycles},
+        {"overruns", c.overruns.load(std::memory_order_relaxed)},
+        {"missed_deadlines", c.missed.load(std::memory_order_relaxed)},
+        {"latency_us", {{"last", static_cast<double>(c.last_latency_ns.load(std::memory_order_relaxed)) / 1e3},
+                        {"avg", cycles ? static_cast<double>(sum) / 1e3 / static_cast<double>(cycles) : 0.0},
+                        {"max", static_cast<double>(c.max_latency_ns.load(std::memory_order_relaxed)) / 1e3}}},
+        {"stalled", std::find(stalled_.begin(), stalled_.end(), t->name()) != stalled_.end()},
+    });
+    rings.push_back({{"name", t->name() + ".log"}, {"capacity", log.capacity}, {"size", log.size},
+                     {"pushed", log.pushed}, {"dropped", log.dropped}, {"popped", log.popped},
+                     {"full_policy", "drop-newest"}});
+  }
+  nlohmann::json watchdog = {{"enabled", notifier_.watchdog_interval().has_value()},
+                             {"sent", notifier_.watchdog_sent()},
+                             {"stalled", stalled_}};
+  if (auto interval = notifier_.watchdog_interval()) watchdog["interval_us"] = interval->count();
+  return {
+      {"ok", true},
+      {"version", version()},
+      {"pid", ::getpid()},
+      {"uptime_s", seconds_since(started_, now)},
+      {"config", {{"file", config_path_},
+                  {"generation", generation_},
+                  {"last_reload", {{"ok", reload_.ok},
+                                   {"error", reload_.error},
+                                   {"ago_s", reload_.at == core::MonoTime{} ? nullptr
+                                                                            : nlohmann::json(seconds_since(reload_.at, now))}}}}},
+      {"memory", {{"locked", memory_.locked}, {"lock_error", memory_.lock_error},
+                  {"heap_prefaulted_mib", memory_.heap_prefaulted_bytes >> 20}}},
+      {"watchdog", watchdog},
+      {"threads", threads},
+      {"rings", rings},
+      {"log", {{"dropped", log_dropped}}},
+  };
+}
+
+}  // namespace yawscan::daemon

@@ -1,0 +1,127 @@
+// Real-time thread and memory set-up (see header).
+#include "yawscan/daemon/rt/thread_setup.hpp"
+
+#include <alloca.h>
+#include <malloc.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <string>
+
+namespace yawscan::daemon {
+
+using core::ErrorCode;
+
+namespace {
+
+tl::unexpected<core::Error> os_error(const char* what, int err) {
+  const ErrorCode code = (err == EPERM || err == EACCES) ? ErrorCode::kPermission : ErrorCode::kIo;
+  return core::make_error(code, std::string(what) + ": " + std::strerror(err));
+}
+
+}  // namespace
+
+core::Expected<void> set_thread_name(std::string_view name) {
+  std::string n(name.substr(0, 15));
+  if (int rc = pthread_setname_np(pthread_self(), n.c_str()); rc != 0) {
+    return os_error("pthread_setname_np", rc);
+  }
+  return {};
+}
+
+core::Expected<void> set_fifo_priority(int priority) {
+  sched_param p{};
+  p.sched_priority = priority;
+  if (int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p); rc != 0) {
+    return os_error("SCHED_FIFO", rc);
+  }
+  return {};
+}
+
+core::Expected<void> set_normal_scheduling() {
+  sched_param p{};
+  if (int rc = pthread_setschedparam(pthread_self(), SCHED_OTHER, &p); rc != 0) {
+    return os_error("SCHED_OTHER", rc);
+  }
+  return {};
+}
+
+core::Expected<void> set_cpu_affinity(const std::vector<int>& cpus) {
+  if (cpus.empty()) return {};
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (int cpu : cpus) {
+    if (cpu < 0 || cpu >= CPU_SETSIZE) {
+      return core::make_error(ErrorCode::kInvalidArgument, "CPU " + std::to_string(cpu) + " is out of range");
+    }
+    CPU_SET(static_cast<std::size_t>(cpu), &set);
+  }
+  if (int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set); rc != 0) {
+    return os_error("CPU affinity", rc);
+  }
+  return {};
+}
+
+// Touches `bytes` of stack below the caller's frame so later growth cannot fault.
+void prefault_stack(std::size_t bytes) {
+  if (bytes == 0) return;
+  // A VLA-free way to grow the stack: alloca is exactly right here.
+  auto* p = static_cast<volatile unsigned char*>(alloca(bytes));
+  const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  for (std::size_t i = 0; i < bytes; i += page) p[i] = 0;
+}
+
+ThreadSetupResult apply_thread_spec(std::string_view name, const config::ThreadSpec& spec,
+                                    std::size_t prefault_stack_bytes) {
+  ThreadSetupResult r;
+  (void)set_thread_name(name);
+  if (spec.policy == config::SchedPolicy::kFifo) {
+    if (auto ok = set_fifo_priority(spec.priority); ok) {
+      r.realtime = true;
+    } else {
+      r.sched_error = ok.error().message;
+    }
+  } else if (auto ok = set_normal_scheduling(); !ok) {
+    r.sched_error = ok.error().message;
+  }
+  if (!spec.cpus.empty()) {
+    if (auto ok = set_cpu_affinity(spec.cpus); ok) {
+      r.pinned = true;
+    } else {
+      r.affinity_error = ok.error().message;
+    }
+  }
+  prefault_stack(prefault_stack_bytes);
+  return r;
+}
+
+MemorySetupResult setup_memory(const config::MemoryConfig& memory) {
+  MemorySetupResult r;
+  if (memory.lock) {
+    if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+      r.locked = true;
+    } else {
+      r.lock_error = std::string("mlockall: ") + std::strerror(errno);
+    }
+  }
+  if (memory.prefault_heap_mib > 0) {
+    // Keep freed memory in the process: no trimming and no mmap'd chunks given back.
+    ::mallopt(M_TRIM_THRESHOLD, -1);
+    ::mallopt(M_MMAP_MAX, 0);
+    const std::size_t bytes = static_cast<std::size_t>(memory.prefault_heap_mib) << 20;
+    auto* block = static_cast<volatile unsigned char*>(std::malloc(bytes));
+    if (block != nullptr) {
+      const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+      for (std::size_t i = 0; i < bytes; i += page) block[i] = 0;
+      std::free(const_cast<unsigned char*>(block));
+      r.heap_prefaulted_bytes = bytes;
+    }
+  }
+  return r;
+}
+
+}  // namespace yawscan::daemon
