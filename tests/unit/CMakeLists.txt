@@ -1,11 +1,22 @@
 yawscan_test(core_unit_tests
   SOURCES core/latency_histogram_test.cpp core/time_test.cpp
-  LIBS yawscan_core LABELS unit)
+  LIBS yawscan_core LABEL unit)
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests
     SOURCES drivers/file_io_test.cpp
-    LIBS yawscan_drivers LABELS unit)
+    LIBS yawscan_drivers LABEL unit)
   yawscan_test(config_unit_tests
     SOURCES config/loader_test.cpp config/apply_assignments_test.cpp config/shipped_config_test.cpp
-    LIBS yawscan_config yawscan_drivers yaml-cpp LABELS unit)
+    LIBS yawscan_config yawscan_drivers yaml-cpp LABEL unit)
+endif()
+if(NOT YAWSCAN_CORE_ONLY)
+  yawscan_test(daemon_unit_tests
+    SOURCES daemon/spsc_ring_test.cpp daemon/periodic_loop_test.cpp daemon/rt_log_test.cpp
+            daemon/thread_setup_test.cpp daemon/heartbeat_monitor_test.cpp
+            daemon/control_protocol_test.cpp daemon/control_server_test.cpp
+    LIBS yawscan_daemon LABEL pipeline)
+  # Its own binary: it replaces the global operator new to count allocations.
+  yawscan_test(rt_alloc_tests
+    SOURCES daemon/rt_alloc_test.cpp
+    LIBS yawscan_daemon LABEL pipeline)
 endif()

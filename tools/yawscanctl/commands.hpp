@@ -1,0 +1,19 @@
+// yawscanctl's subcommands, one registration function per group. Exit codes (docs/cli.md):
+// 0 success, 1 runtime failure (daemon unreachable, I/O), 2 usage error, 3 invalid config.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace yawscan::tools {
+
+enum ExitCode { kOk = 0, kFailure = 1, kUsage = 2, kInvalidConfig = 3 };
+
+// A subcommand stores its action here; main() runs the one that was parsed.
+using Action = std::function<int()>;
+
+void add_config_commands(CLI::App& app, Action& action);
+void add_status_command(CLI::App& app, Action& action);
+
+}  // namespace yawscan::tools

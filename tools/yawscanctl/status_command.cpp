@@ -1,0 +1,93 @@
+// yawscanctl status [--json]: asks the running daemon over its control socket.
+#include <cstdio>
+#include <string>
+
+#include "commands.hpp"
+#include "yawscan/daemon/control_protocol.hpp"
+
+namespace yawscan::tools {
+
+namespace {
+
+std::string cpus_text(const nlohmann::json& cpus) {
+  if (!cpus.is_array() || cpus.empty()) return "any";
+  std::string s;
+  for (const auto& c : cpus) s += (s.empty() ? "" : ",") + std::to_string(c.get<int>());
+  return s;
+}
+
+void print_human(const nlohmann::json& s) {
+  const auto& cfg = s["config"];
+  const auto& reload = cfg["last_reload"];
+  std::printf("yawscand %s  pid %d  up %.1f s\n", s.value("version", "?").c_str(), s.value("pid", 0),
+              s.value("uptime_s", 0.0));
+  std::printf("config: %s (generation %d%s)\n", cfg.value("file", "?").c_str(), cfg.value("generation", 0),
+              reload.value("ok", true) ? "" : ", last reload REFUSED");
+  const auto& mem = s["memory"];
+  std::printf("memory: %s, %d MiB heap pre-faulted\n",
+              mem.value("locked", false) ? "locked" : ("not locked: " + mem.value("lock_error", "")).c_str(),
+              mem.value("heap_prefaulted_mib", 0));
+  const auto& wd = s["watchdog"];
+  if (wd.value("enabled", false)) {
+    std::printf("watchdog: every %.0f ms, %llu sent%s\n", wd.value("interval_us", 0.0) / 1000.0,
+                static_cast<unsigned long long>(wd.value("sent", 0ULL)),
+                wd["stalled"].empty() ? "" : ", NOT FED (stalled threads)");
+  } else {
+    std::printf("watchdog: not requested by systemd\n");
+  }
+  std::printf("\n%-10s %-6s %4s %-6s %9s %10s %8s %8s %17s %s\n", "thread", "policy", "prio", "cpus",
+              "period", "cycles", "overruns", "missed", "latency avg/max", "state");
+  for (const auto& t : s["threads"]) {
+    const auto& lat = t["latency_us"];
+    char latency[32];
+    std::snprintf(latency, sizeof latency, "%.0f/%.0f us", lat.value("avg", 0.0), lat.value("max", 0.0));
+    std::printf("%-10s %-6s %4d %-6s %7dus %10llu %8llu %8llu %17s %s\n", t.value("name", "?").c_str(),
+                t.value("policy", "?").c_str(), t.value("priority", 0), cpus_text(t["cpus"]).c_str(),
+                t.value("period_us", 0), static_cast<unsigned long long>(t.value("cycles", 0ULL)),
+                static_cast<unsigned long long>(t.value("overruns", 0ULL)),
+                static_cast<unsigned long long>(t.value("missed_deadlines", 0ULL)), latency,
+                t.value("stalled", false) ? "STALLED" : (t.value("running", false) ? "running" : "stopped"));
+  }
+  std::printf("\n%-16s %8s %6s %12s %10s %s\n", "ring", "capacity", "size", "pushed", "dropped", "when full");
+  for (const auto& r : s["rings"]) {
+    std::printf("%-16s %8llu %6llu %12llu %10llu %s\n", r.value("name", "?").c_str(),
+                static_cast<unsigned long long>(r.value("capacity", 0ULL)),
+                static_cast<unsigned long long>(r.value("size", 0ULL)),
+                static_cast<unsigned long long>(r.value("pushed", 0ULL)),
+                static_cast<unsigned long long>(r.value("dropped", 0ULL)), r.value("full_policy", "").c_str());
+  }
+}
+
+}  // namespace
+
+void add_status_command(CLI::App& app, Action& action) {
+  static std::string socket = "/run/yawscand/control.sock";
+  static bool json = false;
+  static int timeout_ms = 2000;
+  CLI::App* status = app.add_subcommand("status", "show the running daemon's threads, rings and counters");
+  status->add_option("-s,--socket", socket, "the daemon's control socket (daemon.control_socket)")
+      ->capture_default_str();
+  status->add_flag("--json", json, "print the daemon's reply as JSON (docs/protocols.md)");
+  status->add_option("--timeout-ms", timeout_ms, "how long to wait for the reply")->capture_default_str();
+  status->callback([&action] {
+    action = [] {
+      auto reply = daemon::control_call(socket, {{"cmd", "status"}}, std::chrono::milliseconds(timeout_ms));
+      if (!reply) {
+        std::fprintf(stderr, "yawscanctl status: %s\n", reply.error().message.c_str());
+        return static_cast<int>(kFailure);
+      }
+      if (!reply->value("ok", false)) {
+        std::fprintf(stderr, "yawscanctl status: %s\n", reply->value("error", "refused").c_str());
+        return static_cast<int>(kFailure);
+      }
+      if (json) {
+        std::printf("%s\n", reply->dump(2).c_str());
+      } else {
+        print_human(*reply);
+      }
+      return static_cast<int>(kOk);
+    };
+  });
+}
+
+}  // namespace yawscan::tools
