@@ -1,0 +1,229 @@
+// yawscand as a real process: it starts, tells "systemd" (a notify socket of the test's) it is
+// ready, answers yawscanctl status, feeds the watchdog, reloads on SIGHUP (keeping the old
+// configuration when the new one is invalid) and stops on SIGTERM/SIGINT.
+#include <signal.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "process.hpp"
+
+namespace yawscan::test {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+
+const std::string kBin = YAWSCAN_BINARY_DIR;
+const std::string kDaemon = kBin + "/daemon/yawscand";
+const std::string kCtl = kBin + "/tools/yawscanctl";
+constexpr auto kPatience = 30s;  // generous: the machine is small and shared
+
+class DaemonProcess : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("yawscand_hil_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    config_ = (dir_ / "yawscand.yaml").string();
+    socket_ = (dir_ / "run" / "control.sock").string();
+    write_config();
+  }
+  void TearDown() override {
+    daemon_.reset();
+    notify_.reset();
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  // A test config: low FIFO priorities (the machine is shared), this test's socket.
+  void write_config(const std::string& can_rx = "{priority: 12}") {
+    std::ofstream(config_) << "daemon:\n  control_socket: " << socket_ << "\n"
+                           << "supervisor: {check_period_ms: 20, stall_timeout_ms: 2000}\n"
+                           << "memory: {prefault_heap_mib: 4}\n"
+                           << "threads:\n"
+                           << "  lms_rx: {priority: 12}\n  can_rx: " << can_rx << "\n"
+                           << "  gpio_rx: {priority: 11}\n  assembler: {priority: 10}\n";
+  }
+
+  void start(std::map<std::string, std::string> env = {}) {
+    notify_ = std::make_unique<NotifySocket>((dir_ / "notify.sock").string());
+    env["NOTIFY_SOCKET"] = notify_->path();
+    daemon_ = std::make_unique<Process>(std::vector<std::string>{kDaemon, "--config", config_}, env,
+                                        (dir_ / "yawscand.log").string());
+    ASSERT_TRUE(notify_->wait_for("READY=1", kPatience)) << log();
+  }
+
+  nlohmann::json status() {
+    const CommandResult r = run_command(kCtl + " status --json --socket " + socket_);
+    if (r.code != 0) return nlohmann::json{{"error", r.output}};
+    return nlohmann::json::parse(r.output, nullptr, false);
+  }
+
+  std::string log() const {
+    std::ifstream in(dir_ / "yawscand.log");
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+
+  fs::path dir_;
+  std::string config_;
+  std::string socket_;
+  std::unique_ptr<NotifySocket> notify_;
+  std::unique_ptr<Process> daemon_;
+};
+
+std::uint64_t total_heartbeats(const nlohmann::json& s) {
+  std::uint64_t sum = 0;
+  for (const auto& t : s.value("threads", nlohmann::json::array())) sum += t.value("heartbeat", 0ULL);
+  return sum;
+}
+
+TEST_F(DaemonProcess, StartsAnswersStatusAndStopsOnSigterm) {
+  start();
+  const nlohmann::json s = status();
+  ASSERT_TRUE(s.value("ok", false)) << s.dump();
+  EXPECT_EQ(s["pid"].get<int>(), daemon_->pid());
+  ASSERT_EQ(s["threads"].size(), 4u);
+  std::vector<std::string> names;
+  for (const auto& t : s["threads"]) names.push_back(t["name"]);
+  EXPECT_THAT(names, ::testing::ElementsAre("lms_rx", "can_rx", "gpio_rx", "assembler"));
+  EXPECT_EQ(s["rings"].size(), 4u);
+  EXPECT_EQ(s["config"]["generation"], 1);
+
+  // Heartbeats advance: the threads really run.
+  const std::uint64_t before = total_heartbeats(s);
+  EXPECT_TRUE(eventually([&] { return total_heartbeats(status()) > before + 40; }, kPatience));
+
+  // The human-readable form names every thread.
+  const CommandResult human = run_command(kCtl + " status --socket " + socket_);
+  EXPECT_EQ(human.code, 0);
+  EXPECT_THAT(human.output, HasSubstr("assembler"));
+
+  const auto t0 = std::chrono::steady_clock::now();
+  daemon_->signal(SIGTERM);
+  const auto code = daemon_->wait_exit(kPatience);
+  const auto stop_ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
+  ASSERT_TRUE(code.has_value()) << "did not stop\n" << log();
+  EXPECT_EQ(*code, 0) << log();
+  std::printf("SIGTERM to exit: %lld ms\n", static_cast<long long>(stop_ms.count()));
+  EXPECT_TRUE(notify_->wait_for("STOPPING=1", 1s));
+  EXPECT_FALSE(fs::exists(socket_)) << "the control socket was left behind";
+  EXPECT_THAT(log(), HasSubstr("SIGTERM: stopping"));
+}
+
+TEST_F(DaemonProcess, SigintStopsItToo) {
+  start();
+  daemon_->signal(SIGINT);
+  const auto code = daemon_->wait_exit(kPatience);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0);
+}
+
+TEST_F(DaemonProcess, FeedsTheWatchdogWhileEveryThreadBeats) {
+  start({{"WATCHDOG_USEC", "200000"}});
+  // Half the interval: about ten per second.
+  EXPECT_TRUE(eventually([&] {
+    notify_->wait_for("WATCHDOG=1-never", 50ms);  // drains what has arrived
+    return notify_->count("WATCHDOG=1") >= 5;
+  }, kPatience));
+  const nlohmann::json s = status();
+  EXPECT_TRUE(s["watchdog"]["enabled"].get<bool>());
+  EXPECT_EQ(s["watchdog"]["interval_us"], 200000);
+  EXPECT_GE(s["watchdog"]["sent"].get<int>(), 5);
+  EXPECT_TRUE(s["watchdog"]["stalled"].empty());
+}
+
+TEST_F(DaemonProcess, ReloadsOnSighupAndKeepsTheOldConfigWhenTheNewIsInvalid) {
+  start();
+  ASSERT_EQ(status()["threads"].size(), 4u);
+
+  write_config("{enabled: false}");  // can_rx off: the pipeline restarts with three threads
+  daemon_->signal(SIGHUP);
+  ASSERT_TRUE(eventually([&] { return status()["config"]["generation"] == 2; }, kPatience)) << log();
+  nlohmann::json s = status();
+  EXPECT_EQ(s["threads"].size(), 3u);
+  EXPECT_TRUE(s["config"]["last_reload"]["ok"].get<bool>());
+  EXPECT_TRUE(notify_->wait_for("RELOADING=1", 1s));
+
+  // An invalid file: logged with file, line and key; generation and threads stay.
+  std::ofstream(config_) << "threads:\n  lms_rx:\n    priority: 500\n";
+  daemon_->signal(SIGHUP);
+  ASSERT_TRUE(eventually([&] { return status()["config"]["last_reload"]["ok"] == false; }, kPatience)) << log();
+  s = status();
+  EXPECT_EQ(s["config"]["generation"], 2);
+  EXPECT_EQ(s["threads"].size(), 3u);
+  EXPECT_THAT(s["config"]["last_reload"]["error"].get<std::string>(),
+              HasSubstr(config_ + ":3:15: threads.lms_rx.priority: 500 is out of range [1, 99]"));
+  EXPECT_TRUE(daemon_->running());
+  EXPECT_THAT(log(), HasSubstr("reload refused"));
+
+  daemon_->signal(SIGTERM);
+  const auto code = daemon_->wait_exit(kPatience);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0);
+}
+
+TEST_F(DaemonProcess, ASecondDaemonOnTheSameSocketRefusesToStart) {
+  start();
+  Process second({kDaemon, "--config", config_}, {}, (dir_ / "second.log").string());
+  const auto code = second.wait_exit(kPatience);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 1);
+  std::ifstream in(dir_ / "second.log");
+  EXPECT_THAT(std::string(std::istreambuf_iterator<char>(in), {}), HasSubstr("already answers"));
+  EXPECT_TRUE(status().value("ok", false)) << "the first daemon must be unharmed";
+}
+
+TEST(DaemonCommandLine, CheckValidatesAndNamesLineAndKey) {
+  const fs::path dir = fs::temp_directory_path() / ("yawscand_check_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string good = (dir / "good.yaml").string();
+  const std::string bad = (dir / "bad.yaml").string();
+  std::ofstream(good) << "log: {level: warn}\n";
+  std::ofstream(bad) << "log:\n  level: warn\n  colour: true\nmemory:\n  lock: sometimes\n";
+
+  EXPECT_EQ(run_command(kDaemon + " --check --config " + good).code, 0);
+  const CommandResult r = run_command(kDaemon + " --check --config " + bad);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_THAT(r.output, HasSubstr(bad + ":3:3: log.colour: unknown key"));
+  EXPECT_THAT(r.output, HasSubstr(bad + ":5:9: memory.lock: expected true or false, got 'sometimes'"));
+
+  const CommandResult v = run_command(kCtl + " config validate " + bad);
+  EXPECT_EQ(v.code, 3);
+  EXPECT_EQ(v.output, r.output);
+  EXPECT_THAT(run_command(kDaemon + " --version").output, HasSubstr("yawscand "));
+  EXPECT_EQ(run_command(kDaemon + " --no-such-flag").code, 2);
+  fs::remove_all(dir);
+}
+
+TEST(CtlCommandLine, ConfigSetWritesAtomicallyAndRefusesBadValues) {
+  const fs::path dir = fs::temp_directory_path() / ("yawscanctl_set_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string file = (dir / "c.yaml").string();
+  fs::copy_file(std::string(YAWSCAN_SOURCE_DIR) + "/config/yawscand.yaml", file, fs::copy_options::overwrite_existing);
+
+  CommandResult r = run_command(kCtl + " config set " + file + " threads.assembler.priority=65 log.level=warn");
+  EXPECT_EQ(r.code, 0) << r.output;
+  r = run_command(kCtl + " config show " + file);
+  EXPECT_THAT(r.output, HasSubstr("priority: 65"));
+  EXPECT_THAT(r.output, HasSubstr("level: warn"));
+
+  r = run_command(kCtl + " config set " + file + " threads.assembler.priority=0");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_THAT(r.output, HasSubstr("threads.assembler.priority: 0 is out of range [1, 99]"));
+  EXPECT_THAT(run_command(kCtl + " config show " + file).output, HasSubstr("priority: 65"));  // unchanged
+
+  r = run_command(kCtl + " status --socket " + (dir / "nobody.sock").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.output, HasSubstr("is yawscand running?"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace yawscan::test
