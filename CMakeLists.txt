@@ -22,7 +22,7 @@ if(NOT YAWSCAN_CORE_ONLY)
   add_subdirectory(tools)
 endif()
 
-if(YAWSCAN_BUILD_TESTS)
+if(YAWSCAN_BUILD_TESTS OR YAWSCAN_BUILD_FUZZERS)
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -62,7 +62,7 @@ void Reader::report(const YAML::Node& node, const std::string& path, const std::
 void Reader::finish() {
   std::set<std::string> seen;
   for (auto it = map_.begin(); it != map_.end(); ++it) {
-    const YAML::Node& key_node = it->first;
+    const YAML::Node key_node = it->first;  // a copy: the iterator hands out a temporary
     if (!key_node.IsScalar()) {
       report(key_node, prefix_, "keys must be plain names, got " + describe(key_node));
       continue;

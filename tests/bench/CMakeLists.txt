@@ -1,1 +1,4 @@
-
+# Google Benchmark drivers. Not tests: run by hand, results in BENCHMARKS.md.
+add_executable(rt_bench rt_bench.cpp)
+target_link_libraries(rt_bench PRIVATE yawscan_daemon benchmark::benchmark)
+yawscan_target_options(rt_bench)

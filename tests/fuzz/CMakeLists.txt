@@ -1,0 +1,11 @@
+# libFuzzer targets for every parser (clang; `cmake --preset fuzz`). tests/fuzz/run.sh runs
+# each for a bounded time from its seed corpus.
+function(yawscan_fuzzer name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  yawscan_target_options(${name})
+endfunction()
+
+yawscan_fuzzer(config_fuzz config_fuzz.cpp yawscan_config)
+yawscan_fuzzer(control_fuzz control_fuzz.cpp yawscan_daemon)
