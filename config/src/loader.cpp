@@ -142,7 +142,7 @@ std::vector<std::string> key_paths() {
 }
 
 ConfigResult<EditedText> apply_assignments(const std::string& text, const std::string& file,
-                                            const std::vector<std::string>& assignments) {
+                                           const std::vector<std::string>& assignments) {
   const std::string cli = "(command line)";
   YAML::Node root;
   try {
@@ -222,7 +222,8 @@ ConfigResult<EditedText> apply_assignments(const std::string& text, const std::s
   std::string& result = edited_text.text;
   const std::string expected = YAML::Dump(root);
   if (in_place) {
-    std::sort(edits.begin(), edits.end(), [](const Edit& a, const Edit& b) { return a.begin > b.begin; });
+    std::sort(edits.begin(), edits.end(),
+              [](const Edit& a, const Edit& b) { return a.begin > b.begin; });
     std::string edited = text;
     for (const auto& e : edits) edited.replace(e.begin, e.end - e.begin, e.replacement);
     try {

@@ -43,11 +43,16 @@ std::string closest_key(const std::string& key, const std::vector<std::string>& 
 
 std::string describe(const YAML::Node& node) {
   switch (node.Type()) {
-    case YAML::NodeType::Null: return "nothing (null)";
-    case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
-    case YAML::NodeType::Sequence: return "a sequence";
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Undefined: break;
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    case YAML::NodeType::Scalar:
+      return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a sequence";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Undefined:
+      break;
   }
   return "an undefined value";
 }
@@ -55,8 +60,8 @@ std::string describe(const YAML::Node& node) {
 void Reader::report(const YAML::Node& node, const std::string& path, const std::string& reason) {
   const YAML::Mark mark = node.Mark();
   const bool known = mark.line >= 0 && !mark.is_null();
-  diags_.push_back(Diagnostic{file_, known ? mark.line + 1 : 0, known ? mark.column + 1 : 0,
-                              path, reason});
+  diags_.push_back(
+      Diagnostic{file_, known ? mark.line + 1 : 0, known ? mark.column + 1 : 0, path, reason});
 }
 
 void Reader::finish() {

@@ -21,7 +21,9 @@ struct ProbeVisitor {
   void field(A&&...) {}
 };
 template <class T>
-concept Section = std::is_class_v<T> && requires(T& t, ProbeVisitor& p) { t.visit(p); };
+concept Section = std::is_class_v<T> && requires(T& t, ProbeVisitor& p) {
+  t.visit(p);
+};
 template <class T>
 concept Enum = std::is_enum_v<T>;
 template <class T>
@@ -56,13 +58,15 @@ class Reader {
       T value{};
       if (!decode(node, path, value)) return;
       bool ok = true;
-      ([&] {
-        if (!ok) return;
-        if (auto reason = rules(value)) {
-          report(node, path, *reason);
-          ok = false;
-        }
-      }(), ...);
+      (
+          [&] {
+            if (!ok) return;
+            if (auto reason = rules(value)) {
+              report(node, path, *reason);
+              ok = false;
+            }
+          }(),
+          ...);
       if (ok) member = std::move(value);
     }
   }
@@ -78,8 +82,9 @@ class Reader {
   bool decode(const YAML::Node& node, const std::string& path, double& out);
 
   template <class T>
-    requires std::is_integral_v<T> && (!std::is_same_v<T, bool>)
-  bool decode(const YAML::Node& node, const std::string& path, T& out) {
+  requires std::is_integral_v<T> &&
+      (!std::is_same_v<T, bool>)bool decode(const YAML::Node& node, const std::string& path,
+                                            T& out) {
     long long wide = 0;
     if (!node.IsScalar() || !YAML::convert<long long>::decode(node, wide)) {
       report(node, path, "expected an integer, got " + describe(node));

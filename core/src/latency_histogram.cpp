@@ -7,7 +7,8 @@
 namespace yawscan::core {
 
 LatencyHistogram::LatencyHistogram(Nanos bin_width, std::size_t bins)
-    : bin_width_(bin_width.count() > 0 ? bin_width : Nanos{1}), bins_(std::max<std::size_t>(bins, 1), 0) {}
+    : bin_width_(bin_width.count() > 0 ? bin_width : Nanos{1}),
+      bins_(std::max<std::size_t>(bins, 1), 0) {}
 
 void LatencyHistogram::record(Nanos latency) {
   if (latency.count() < 0) latency = Nanos{0};

@@ -55,14 +55,15 @@ core::Expected<drivers::UniqueFd> connect_unix(const std::string& path) {
     return core::make_error(ErrorCode::kInvalidArgument, "socket path too long: " + path);
   }
   drivers::UniqueFd fd(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
-  if (!fd.valid()) return core::make_error(ErrorCode::kIo, std::string("socket: ") + std::strerror(errno));
+  if (!fd.valid())
+    return core::make_error(ErrorCode::kIo, std::string("socket: ") + std::strerror(errno));
   addr.sun_family = AF_UNIX;
   std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
   if (::connect(fd.get(), reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
     const int err = errno;
     const ErrorCode code = (err == ENOENT || err == ECONNREFUSED) ? ErrorCode::kNotFound
-                           : (err == EACCES || err == EPERM)       ? ErrorCode::kPermission
-                                                                   : ErrorCode::kIo;
+                           : (err == EACCES || err == EPERM)      ? ErrorCode::kPermission
+                                                                  : ErrorCode::kIo;
     std::string hint = code == ErrorCode::kNotFound ? " (is yawscand running?)"
                        : code == ErrorCode::kPermission
                            ? " (the socket's mode and group decide who may use it)"
@@ -80,7 +81,8 @@ core::Expected<nlohmann::json> control_call(const std::string& socket_path,
   auto fd = connect_unix(socket_path);
   if (!fd) return tl::unexpected(fd.error());
   const std::string line = request.dump() + "\n";
-  if (::send(fd->get(), line.data(), line.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(line.size())) {
+  if (::send(fd->get(), line.data(), line.size(), MSG_NOSIGNAL) !=
+      static_cast<ssize_t>(line.size())) {
     return core::make_error(ErrorCode::kIo, std::string("send: ") + std::strerror(errno));
   }
   const core::MonoTime deadline = mono_now() + timeout;
@@ -108,7 +110,8 @@ core::Expected<nlohmann::json> control_call(const std::string& socket_path,
     }
   }
   nlohmann::json j = nlohmann::json::parse(reply, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return core::make_error(ErrorCode::kParse, "reply is not a JSON object");
+  if (j.is_discarded() || !j.is_object())
+    return core::make_error(ErrorCode::kParse, "reply is not a JSON object");
   return j;
 }
 

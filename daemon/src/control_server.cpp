@@ -10,10 +10,10 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <spdlog/spdlog.h>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <spdlog/spdlog.h>
 #include <vector>
 
 #include "yawscan/daemon/control_protocol.hpp"
@@ -34,15 +34,18 @@ tl::unexpected<core::Error> sys_error(const std::string& what) {
 
 bool someone_listens(const sockaddr_un& addr) {
   UniqueFd probe(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
-  return probe.valid() && ::connect(probe.get(), reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
+  return probe.valid() &&
+         ::connect(probe.get(), reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
 }
 
 }  // namespace
 
-core::Expected<std::unique_ptr<ControlServer>> ControlServer::open(Options options, Handler handler) {
+core::Expected<std::unique_ptr<ControlServer>> ControlServer::open(Options options,
+                                                                   Handler handler) {
   sockaddr_un addr{};
   if (options.path.size() >= sizeof addr.sun_path) {
-    return core::make_error(ErrorCode::kInvalidArgument, "control socket path too long: " + options.path);
+    return core::make_error(ErrorCode::kInvalidArgument,
+                            "control socket path too long: " + options.path);
   }
   addr.sun_family = AF_UNIX;
   std::memcpy(addr.sun_path, options.path.c_str(), options.path.size() + 1);
@@ -50,7 +53,8 @@ core::Expected<std::unique_ptr<ControlServer>> ControlServer::open(Options optio
   std::error_code ec;
   const auto dir = std::filesystem::path(options.path).parent_path();
   std::filesystem::create_directories(dir, ec);
-  if (ec) return core::make_error(ErrorCode::kIo, "cannot create " + dir.string() + ": " + ec.message());
+  if (ec)
+    return core::make_error(ErrorCode::kIo, "cannot create " + dir.string() + ": " + ec.message());
 
   struct stat st {};
   if (::lstat(options.path.c_str(), &st) == 0) {
@@ -58,7 +62,8 @@ core::Expected<std::unique_ptr<ControlServer>> ControlServer::open(Options optio
       return core::make_error(ErrorCode::kRefused, options.path + " exists and is not a socket");
     }
     if (someone_listens(addr)) {
-      return core::make_error(ErrorCode::kRefused, "another yawscand already answers on " + options.path);
+      return core::make_error(ErrorCode::kRefused,
+                              "another yawscand already answers on " + options.path);
     }
     ::unlink(options.path.c_str());  // stale, left by a process that died
   }
@@ -74,7 +79,8 @@ core::Expected<std::unique_ptr<ControlServer>> ControlServer::open(Options optio
     const group* g = ::getgrnam(options.group.c_str());
     if (g == nullptr) {
       ::unlink(options.path.c_str());
-      return core::make_error(ErrorCode::kNotFound, "control socket group '" + options.group + "' does not exist");
+      return core::make_error(ErrorCode::kNotFound,
+                              "control socket group '" + options.group + "' does not exist");
     }
     if (::chown(options.path.c_str(), static_cast<uid_t>(-1), g->gr_gid) != 0) {
       auto e = sys_error("chown " + options.path);
@@ -82,7 +88,8 @@ core::Expected<std::unique_ptr<ControlServer>> ControlServer::open(Options optio
       return e;
     }
   }
-  if (::chmod(options.path.c_str(), static_cast<mode_t>(options.mode)) != 0 || ::listen(fd.get(), 16) != 0) {
+  if (::chmod(options.path.c_str(), static_cast<mode_t>(options.mode)) != 0 ||
+      ::listen(fd.get(), 16) != 0) {
     auto e = sys_error("listen on " + options.path);
     ::unlink(options.path.c_str());
     return e;
@@ -94,8 +101,10 @@ core::Expected<std::unique_ptr<ControlServer>> ControlServer::open(Options optio
 }
 
 ControlServer::ControlServer(Options options, Handler handler, UniqueFd listen_fd, UniqueFd wake_fd)
-    : options_(std::move(options)), handler_(std::move(handler)),
-      listen_fd_(std::move(listen_fd)), wake_fd_(std::move(wake_fd)) {}
+    : options_(std::move(options)),
+      handler_(std::move(handler)),
+      listen_fd_(std::move(listen_fd)),
+      wake_fd_(std::move(wake_fd)) {}
 
 ControlServer::~ControlServer() {
   stop();
@@ -130,7 +139,8 @@ void ControlServer::run() {
   while (running_.load(std::memory_order_acquire)) {
     fds.clear();
     fds.push_back({wake_fd_.get(), POLLIN, 0});
-    fds.push_back({listen_fd_.get(), static_cast<short>(clients.size() < options_.max_clients ? POLLIN : 0), 0});
+    fds.push_back({listen_fd_.get(),
+                   static_cast<short>(clients.size() < options_.max_clients ? POLLIN : 0), 0});
     for (const auto& c : clients) {
       fds.push_back({c.fd.get(), static_cast<short>(POLLIN | (c.out.empty() ? 0 : POLLOUT)), 0});
     }
@@ -158,7 +168,8 @@ void ControlServer::run() {
           std::string line;
           while (!close_it && c.framer.next(line)) {
             auto request = parse_control_request(line);
-            nlohmann::json reply = request ? handler_(*request) : control_error(request.error().message);
+            nlohmann::json reply =
+                request ? handler_(*request) : control_error(request.error().message);
             c.out += reply.dump() + "\n";
           }
         } else if (n == 0 || (errno != EAGAIN && errno != EINTR)) {
@@ -167,8 +178,10 @@ void ControlServer::run() {
       }
       if (!c.out.empty()) {
         const ssize_t n = ::send(c.fd.get(), c.out.data(), c.out.size(), MSG_NOSIGNAL);
-        if (n > 0) c.out.erase(0, static_cast<std::size_t>(n));
-        else if (n < 0 && errno != EAGAIN && errno != EINTR) close_it = true;
+        if (n > 0)
+          c.out.erase(0, static_cast<std::size_t>(n));
+        else if (n < 0 && errno != EAGAIN && errno != EINTR)
+          close_it = true;
       }
       if (close_it) {
         clients.erase(clients.begin() + static_cast<std::ptrdiff_t>(i));

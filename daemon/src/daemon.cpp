@@ -6,9 +6,9 @@
 #include <sys/signalfd.h>
 #include <unistd.h>
 
+#include <spdlog/spdlog.h>
 #include <cerrno>
 #include <cstring>
-#include <spdlog/spdlog.h>
 
 #include "yawscan/config/loader.hpp"
 #include "yawscan/daemon/control_protocol.hpp"
@@ -28,8 +28,12 @@ const char* version() { return YAWSCAN_VERSION; }
 namespace {
 
 // The threads of the pipeline, in the order they start.
-std::vector<std::pair<std::string, const config::ThreadSpec*>> thread_list(const config::ThreadsConfig& t) {
-  return {{"lms_rx", &t.lms_rx}, {"can_rx", &t.can_rx}, {"gpio_rx", &t.gpio_rx}, {"assembler", &t.assembler}};
+std::vector<std::pair<std::string, const config::ThreadSpec*>> thread_list(
+    const config::ThreadsConfig& t) {
+  return {{"lms_rx", &t.lms_rx},
+          {"can_rx", &t.can_rx},
+          {"gpio_rx", &t.gpio_rx},
+          {"assembler", &t.assembler}};
 }
 
 // Sections whose change needs the pipeline restarted on reload.
@@ -47,7 +51,9 @@ std::string daemon_fingerprint(const config::YawscanConfig& c) {
   return config::to_yaml(only);
 }
 
-double seconds_since(core::MonoTime then, core::MonoTime now) { return core::to_seconds(now - then); }
+double seconds_since(core::MonoTime then, core::MonoTime now) {
+  return core::to_seconds(now - then);
+}
 
 }  // namespace
 
@@ -65,7 +71,8 @@ bool Daemon::start() {
   started_ = mono_now();
   memory_ = setup_memory(config_.memory);
   if (config_.memory.lock && !memory_.locked) {
-    spdlog::warn("memory locking refused ({}); running on with pageable memory", memory_.lock_error);
+    spdlog::warn("memory locking refused ({}); running on with pageable memory",
+                 memory_.lock_error);
   }
   drain_.start();
   start_pipeline();
@@ -91,7 +98,8 @@ void Daemon::start_pipeline() {
   const auto stack = static_cast<std::size_t>(config_.memory.prefault_stack_kib) * 1024;
   for (const auto& [name, spec] : thread_list(config_.threads)) {
     if (!spec->enabled) continue;
-    auto t = std::make_unique<RtThread>(name, *spec, static_cast<std::size_t>(config_.log.rt_ring_capacity), stack);
+    auto t = std::make_unique<RtThread>(
+        name, *spec, static_cast<std::size_t>(config_.log.rt_ring_capacity), stack);
     drain_.add(name, &t->log());
     const ThreadSetupResult r = t->start();
     ++started;
@@ -103,8 +111,9 @@ void Daemon::start_pipeline() {
     threads.push_back(std::move(t));
   }
   if (refused > 0 && !rt_warned_) {
-    spdlog::warn("real-time scheduling refused for {} of {} threads ({}); running on with normal scheduling",
-                 refused, started, sched_error);
+    spdlog::warn(
+        "real-time scheduling refused for {} of {} threads ({}); running on with normal scheduling",
+        refused, started, sched_error);
     rt_warned_ = true;
   }
   if (!affinity_error.empty() && !affinity_warned_) {
@@ -194,8 +203,8 @@ void Daemon::supervise(core::MonoTime now) {
   }
   const auto verdict = monitor_.check(now, beats);
   for (std::size_t i : verdict.newly_stalled) {
-    spdlog::error("thread {} stalled: no heartbeat for {} ms; the watchdog is no longer fed", names[i],
-                  config_.supervisor.stall_timeout_ms);
+    spdlog::error("thread {} stalled: no heartbeat for {} ms; the watchdog is no longer fed",
+                  names[i], config_.supervisor.stall_timeout_ms);
   }
   for (std::size_t i : verdict.recovered) spdlog::warn("thread {} is beating again", names[i]);
   {
@@ -203,7 +212,8 @@ void Daemon::supervise(core::MonoTime now) {
     stalled_.clear();
     for (std::size_t i : verdict.stalled) stalled_.push_back(names[i]);
   }
-  if (auto interval = notifier_.watchdog_interval(); interval && verdict.all_alive && now >= next_watchdog_) {
+  if (auto interval = notifier_.watchdog_interval();
+      interval && verdict.all_alive && now >= next_watchdog_) {
     notifier_.watchdog();
     next_watchdog_ = now + *interval / 2;
   }
@@ -231,7 +241,8 @@ int Daemon::run() {
   std::chrono::milliseconds tick(config_.supervisor.check_period_ms);
   if (auto interval = notifier_.watchdog_interval()) {
     tick = std::min(tick, std::chrono::duration_cast<std::chrono::milliseconds>(*interval / 4));
-    spdlog::info("systemd watchdog: every {} ms", std::chrono::duration_cast<std::chrono::milliseconds>(*interval).count());
+    spdlog::info("systemd watchdog: every {} ms",
+                 std::chrono::duration_cast<std::chrono::milliseconds>(*interval).count());
   }
   bool stopping = false;
   while (!stopping) {
@@ -266,7 +277,8 @@ int Daemon::run() {
 nlohmann::json Daemon::handle(const nlohmann::json& request) {
   const std::string cmd = request.at("cmd").get<std::string>();
   if (cmd == "status") return status_json();
-  if (cmd == "version") return {{"ok", true}, {"version", version()}, {"protocol", kControlProtocolVersion}};
+  if (cmd == "version")
+    return {{"ok", true}, {"version", version()}, {"protocol", kControlProtocolVersion}};
   if (cmd == "reload") {
     ::kill(::getpid(), SIGHUP);  // the main loop reloads, exactly as for a SIGHUP
     return {{"ok", true}, {"reload", "requested"}};
@@ -298,13 +310,18 @@ nlohmann::json Daemon::status_json() {
         {"cycles", cycles},
         {"overruns", c.overruns.load(std::memory_order_relaxed)},
         {"missed_deadlines", c.missed.load(std::memory_order_relaxed)},
-        {"latency_us", {{"last", static_cast<double>(c.last_latency_ns.load(std::memory_order_relaxed)) / 1e3},
-                        {"avg", cycles ? static_cast<double>(sum) / 1e3 / static_cast<double>(cycles) : 0.0},
-                        {"max", static_cast<double>(c.max_latency_ns.load(std::memory_order_relaxed)) / 1e3}}},
+        {"latency_us",
+         {{"last", static_cast<double>(c.last_latency_ns.load(std::memory_order_relaxed)) / 1e3},
+          {"avg", cycles ? static_cast<double>(sum) / 1e3 / static_cast<double>(cycles) : 0.0},
+          {"max", static_cast<double>(c.max_latency_ns.load(std::memory_order_relaxed)) / 1e3}}},
         {"stalled", std::find(stalled_.begin(), stalled_.end(), t->name()) != stalled_.end()},
     });
-    rings.push_back({{"name", t->name() + ".log"}, {"capacity", log.capacity}, {"size", log.size},
-                     {"pushed", log.pushed}, {"dropped", log.dropped}, {"popped", log.popped},
+    rings.push_back({{"name", t->name() + ".log"},
+                     {"capacity", log.capacity},
+                     {"size", log.size},
+                     {"pushed", log.pushed},
+                     {"dropped", log.dropped},
+                     {"popped", log.popped},
                      {"full_policy", "drop-newest"}});
   }
   nlohmann::json watchdog = {{"enabled", notifier_.watchdog_interval().has_value()},
@@ -316,14 +333,19 @@ nlohmann::json Daemon::status_json() {
       {"version", version()},
       {"pid", ::getpid()},
       {"uptime_s", seconds_since(started_, now)},
-      {"config", {{"file", config_path_},
-                  {"generation", generation_},
-                  {"last_reload", {{"ok", reload_.ok},
-                                   {"error", reload_.error},
-                                   {"ago_s", reload_.at == core::MonoTime{} ? nullptr
-                                                                            : nlohmann::json(seconds_since(reload_.at, now))}}}}},
-      {"memory", {{"locked", memory_.locked}, {"lock_error", memory_.lock_error},
-                  {"heap_prefaulted_mib", memory_.heap_prefaulted_bytes >> 20}}},
+      {"config",
+       {{"file", config_path_},
+        {"generation", generation_},
+        {"last_reload",
+         {{"ok", reload_.ok},
+          {"error", reload_.error},
+          {"ago_s", reload_.at == core::MonoTime{}
+                        ? nullptr
+                        : nlohmann::json(seconds_since(reload_.at, now))}}}}},
+      {"memory",
+       {{"locked", memory_.locked},
+        {"lock_error", memory_.lock_error},
+        {"heap_prefaulted_mib", memory_.heap_prefaulted_bytes >> 20}}},
       {"watchdog", watchdog},
       {"threads", threads},
       {"rings", rings},

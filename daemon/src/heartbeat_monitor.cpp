@@ -8,7 +8,8 @@ HeartbeatMonitor::Verdict HeartbeatMonitor::check(core::MonoTime now,
   Verdict v;
   if (entries_.size() != heartbeats.size()) {
     entries_.assign(heartbeats.size(), Entry{});
-    for (std::size_t i = 0; i < heartbeats.size(); ++i) entries_[i] = Entry{heartbeats[i], now, false};
+    for (std::size_t i = 0; i < heartbeats.size(); ++i)
+      entries_[i] = Entry{heartbeats[i], now, false};
     return v;
   }
   for (std::size_t i = 0; i < heartbeats.size(); ++i) {

@@ -1,7 +1,7 @@
 // yawscand: the daemon's entry point. Parses the command line, loads the configuration and
 // runs the Daemon; configuration errors exit 3 with one FILE:LINE:COL line per problem.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 
@@ -11,10 +11,12 @@
 
 int main(int argc, char** argv) {
   using namespace yawscan;
-  CLI::App app{"yawscand: real-time 3D laser scanning daemon (SICK LMS 291 on a turning scanDrive)"};
+  CLI::App app{
+      "yawscand: real-time 3D laser scanning daemon (SICK LMS 291 on a turning scanDrive)"};
   std::string config_path = "/etc/yawscand/yawscand.yaml";
   bool check = false;
-  app.add_option("-c,--config", config_path, "configuration file (YAML, docs/config.md)")->capture_default_str();
+  app.add_option("-c,--config", config_path, "configuration file (YAML, docs/config.md)")
+      ->capture_default_str();
   app.add_flag("--check", check, "validate the configuration and exit (0 valid, 3 invalid)");
   app.set_version_flag("-V,--version", std::string("yawscand ") + daemon::version());
   try {

@@ -23,10 +23,13 @@ namespace {
 
 ErrorCode code_for(int err) {
   switch (err) {
-    case ENOENT: return ErrorCode::kNotFound;
+    case ENOENT:
+      return ErrorCode::kNotFound;
     case EACCES:
-    case EPERM: return ErrorCode::kPermission;
-    default: return ErrorCode::kIo;
+    case EPERM:
+      return ErrorCode::kPermission;
+    default:
+      return ErrorCode::kIo;
   }
 }
 
@@ -46,7 +49,8 @@ core::Expected<void> write_all(int fd, std::string_view data, const std::string&
 
 core::Expected<std::string> read_file(const std::string& path) {
   UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
-  if (!fd.valid()) return core::make_error(code_for(errno), errno_message("cannot open", path, errno));
+  if (!fd.valid())
+    return core::make_error(code_for(errno), errno_message("cannot open", path, errno));
   std::string out;
   char buf[65536];
   for (;;) {
@@ -72,8 +76,8 @@ core::Expected<void> write_file_atomic(const std::string& path, std::string_view
   std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
   UniqueFd fd(::mkostemp(tmpl.data(), O_CLOEXEC));
   if (!fd.valid()) {
-    return core::make_error(code_for(errno), errno_message("cannot create a temporary file in",
-                                                           dir.string(), errno));
+    return core::make_error(
+        code_for(errno), errno_message("cannot create a temporary file in", dir.string(), errno));
   }
   auto fail = [&](const core::Error& e) {
     ::unlink(tmpl.c_str());

@@ -48,7 +48,11 @@ void BM_RingTransferAcrossThreads(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * kItems);
 }
-BENCHMARK(BM_RingTransferAcrossThreads)->Arg(256)->Arg(4096)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RingTransferAcrossThreads)
+    ->Arg(256)
+    ->Arg(4096)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_RtLogRecord(benchmark::State& state) {
   RtLog log(1 << 16);
@@ -63,7 +67,8 @@ BENCHMARK(BM_RtLogRecord);
 
 void BM_LogRecordFormatting(benchmark::State& state) {  // the drain's side, off the RT path
   RtLog log(4);
-  log.log(core::MonoTime{}, config::LogLevel::kWarn, "overrun #{}: {} missed, {:.1f} us", 1u, 2u, 3.5);
+  log.log(core::MonoTime{}, config::LogLevel::kWarn, "overrun #{}: {} missed, {:.1f} us", 1u, 2u,
+          3.5);
   LogRecord r;
   log.ring().try_pop(r);
   for (auto _ : state) benchmark::DoNotOptimize(format_record(r));

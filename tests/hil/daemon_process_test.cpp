@@ -28,8 +28,9 @@ constexpr auto kPatience = 30s;  // generous: the machine is small and shared
 class DaemonProcess : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("yawscand_hil_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("yawscand_hil_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     config_ = (dir_ / "yawscand.yaml").string();
@@ -80,7 +81,8 @@ class DaemonProcess : public ::testing::Test {
 
 std::uint64_t total_heartbeats(const nlohmann::json& s) {
   std::uint64_t sum = 0;
-  for (const auto& t : s.value("threads", nlohmann::json::array())) sum += t.value("heartbeat", 0ULL);
+  for (const auto& t : s.value("threads", nlohmann::json::array()))
+    sum += t.value("heartbeat", 0ULL);
   return sum;
 }
 
@@ -108,7 +110,8 @@ TEST_F(DaemonProcess, StartsAnswersStatusAndStopsOnSigterm) {
   const auto t0 = std::chrono::steady_clock::now();
   daemon_->signal(SIGTERM);
   const auto code = daemon_->wait_exit(kPatience);
-  const auto stop_ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
+  const auto stop_ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
   ASSERT_TRUE(code.has_value()) << "did not stop\n" << log();
   EXPECT_EQ(*code, 0) << log();
   std::printf("SIGTERM to exit: %lld ms\n", static_cast<long long>(stop_ms.count()));
@@ -128,10 +131,12 @@ TEST_F(DaemonProcess, SigintStopsItToo) {
 TEST_F(DaemonProcess, FeedsTheWatchdogWhileEveryThreadBeats) {
   start({{"WATCHDOG_USEC", "200000"}});
   // Half the interval: about ten per second.
-  EXPECT_TRUE(eventually([&] {
-    notify_->wait_for("WATCHDOG=1-never", 50ms);  // drains what has arrived
-    return notify_->count("WATCHDOG=1") >= 5;
-  }, kPatience));
+  EXPECT_TRUE(eventually(
+      [&] {
+        notify_->wait_for("WATCHDOG=1-never", 50ms);  // drains what has arrived
+        return notify_->count("WATCHDOG=1") >= 5;
+      },
+      kPatience));
   const nlohmann::json s = status();
   EXPECT_TRUE(s["watchdog"]["enabled"].get<bool>());
   EXPECT_EQ(s["watchdog"]["interval_us"], 200000);
@@ -145,7 +150,8 @@ TEST_F(DaemonProcess, ReloadsOnSighupAndKeepsTheOldConfigWhenTheNewIsInvalid) {
 
   write_config("{enabled: false}");  // can_rx off: the pipeline restarts with three threads
   daemon_->signal(SIGHUP);
-  ASSERT_TRUE(eventually([&] { return status()["config"]["generation"] == 2; }, kPatience)) << log();
+  ASSERT_TRUE(eventually([&] { return status()["config"]["generation"] == 2; }, kPatience))
+      << log();
   nlohmann::json s = status();
   EXPECT_EQ(s["threads"].size(), 3u);
   EXPECT_TRUE(s["config"]["last_reload"]["ok"].get<bool>());
@@ -154,7 +160,9 @@ TEST_F(DaemonProcess, ReloadsOnSighupAndKeepsTheOldConfigWhenTheNewIsInvalid) {
   // An invalid file: logged with file, line and key; generation and threads stay.
   std::ofstream(config_) << "threads:\n  lms_rx:\n    priority: 500\n";
   daemon_->signal(SIGHUP);
-  ASSERT_TRUE(eventually([&] { return status()["config"]["last_reload"]["ok"] == false; }, kPatience)) << log();
+  ASSERT_TRUE(
+      eventually([&] { return status()["config"]["last_reload"]["ok"] == false; }, kPatience))
+      << log();
   s = status();
   EXPECT_EQ(s["config"]["generation"], 2);
   EXPECT_EQ(s["threads"].size(), 3u);
@@ -192,7 +200,8 @@ TEST(DaemonCommandLine, CheckValidatesAndNamesLineAndKey) {
   const CommandResult r = run_command(kDaemon + " --check --config " + bad);
   EXPECT_EQ(r.code, 3);
   EXPECT_THAT(r.output, HasSubstr(bad + ":3:3: log.colour: unknown key"));
-  EXPECT_THAT(r.output, HasSubstr(bad + ":5:9: memory.lock: expected true or false, got 'sometimes'"));
+  EXPECT_THAT(r.output,
+              HasSubstr(bad + ":5:9: memory.lock: expected true or false, got 'sometimes'"));
 
   const CommandResult v = run_command(kCtl + " config validate " + bad);
   EXPECT_EQ(v.code, 3);
@@ -206,9 +215,11 @@ TEST(CtlCommandLine, ConfigSetWritesAtomicallyAndRefusesBadValues) {
   const fs::path dir = fs::temp_directory_path() / ("yawscanctl_set_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string file = (dir / "c.yaml").string();
-  fs::copy_file(std::string(YAWSCAN_SOURCE_DIR) + "/config/yawscand.yaml", file, fs::copy_options::overwrite_existing);
+  fs::copy_file(std::string(YAWSCAN_SOURCE_DIR) + "/config/yawscand.yaml", file,
+                fs::copy_options::overwrite_existing);
 
-  CommandResult r = run_command(kCtl + " config set " + file + " threads.assembler.priority=65 log.level=warn");
+  CommandResult r =
+      run_command(kCtl + " config set " + file + " threads.assembler.priority=65 log.level=warn");
   EXPECT_EQ(r.code, 0) << r.output;
   r = run_command(kCtl + " config show " + file);
   EXPECT_THAT(r.output, HasSubstr("priority: 65"));
@@ -217,7 +228,8 @@ TEST(CtlCommandLine, ConfigSetWritesAtomicallyAndRefusesBadValues) {
   r = run_command(kCtl + " config set " + file + " threads.assembler.priority=0");
   EXPECT_EQ(r.code, 3);
   EXPECT_THAT(r.output, HasSubstr("threads.assembler.priority: 0 is out of range [1, 99]"));
-  EXPECT_THAT(run_command(kCtl + " config show " + file).output, HasSubstr("priority: 65"));  // unchanged
+  EXPECT_THAT(run_command(kCtl + " config show " + file).output,
+              HasSubstr("priority: 65"));  // unchanged
 
   r = run_command(kCtl + " status --socket " + (dir / "nobody.sock").string());
   EXPECT_EQ(r.code, 1);

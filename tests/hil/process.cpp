@@ -1,6 +1,7 @@
 // Test process helpers (see header).
 #include "process.hpp"
 
+#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
@@ -8,7 +9,6 @@
 #include <sys/syscall.h>
 #include <sys/un.h>
 #include <sys/wait.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -20,7 +20,8 @@ extern char** environ;
 
 namespace yawscan::test {
 
-Process::Process(const std::vector<std::string>& argv, const std::map<std::string, std::string>& extra_env,
+Process::Process(const std::vector<std::string>& argv,
+                 const std::map<std::string, std::string>& extra_env,
                  const std::string& stderr_path) {
   std::vector<std::string> env_strings;
   for (char** e = environ; *e != nullptr; ++e) {
@@ -39,7 +40,8 @@ Process::Process(const std::vector<std::string>& argv, const std::map<std::strin
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   if (!stderr_path.empty()) {
-    posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
   }
   // The child must not inherit a blocked signal mask from the test runner.
   posix_spawnattr_t attr;
@@ -51,7 +53,8 @@ Process::Process(const std::vector<std::string>& argv, const std::map<std::strin
   const int rc = posix_spawn(&pid_, args[0], &actions, &attr, args.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
-  if (rc != 0) throw std::runtime_error(std::string("posix_spawn ") + argv[0] + ": " + std::strerror(rc));
+  if (rc != 0)
+    throw std::runtime_error(std::string("posix_spawn ") + argv[0] + ": " + std::strerror(rc));
   pidfd_ = static_cast<int>(::syscall(SYS_pidfd_open, pid_, 0));
 }
 
@@ -74,7 +77,8 @@ std::optional<int> Process::wait_exit(std::chrono::milliseconds timeout) {
       status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
       return status_;
     }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return std::nullopt;
     if (pidfd_ >= 0) {
       pollfd p{pidfd_, POLLIN, 0};
@@ -120,7 +124,8 @@ bool NotifySocket::wait_for(const std::string& needle, std::chrono::milliseconds
     for (; checked < messages_.size(); ++checked) {
       if (messages_[checked].find(needle) != std::string::npos) return true;
     }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return false;
     receive(left);
   }

@@ -21,7 +21,8 @@ void add_config_commands(CLI::App& app, Action& action) {
   cfg->require_subcommand(1);
 
   static std::string validate_file;
-  CLI::App* validate = cfg->add_subcommand("validate", "check FILE; print every problem as FILE:LINE:COL: key: reason");
+  CLI::App* validate = cfg->add_subcommand(
+      "validate", "check FILE; print every problem as FILE:LINE:COL: key: reason");
   validate->add_option("FILE", validate_file, "configuration file")->required();
   validate->callback([&action] {
     action = [] {
@@ -34,7 +35,8 @@ void add_config_commands(CLI::App& app, Action& action) {
 
   static std::string show_file;
   static bool show_keys = false;
-  CLI::App* show = cfg->add_subcommand("show", "print the effective configuration of FILE, defaults filled in");
+  CLI::App* show =
+      cfg->add_subcommand("show", "print the effective configuration of FILE, defaults filled in");
   show->add_option("FILE", show_file, "configuration file; without it, the built-in defaults");
   show->add_flag("--keys", show_keys, "list the key paths only");
   show->callback([&action] {
@@ -56,9 +58,11 @@ void add_config_commands(CLI::App& app, Action& action) {
 
   static std::string set_file;
   static std::vector<std::string> assignments;
-  CLI::App* set = cfg->add_subcommand("set", "change keys in FILE (validated first, written atomically)");
+  CLI::App* set =
+      cfg->add_subcommand("set", "change keys in FILE (validated first, written atomically)");
   set->add_option("FILE", set_file, "configuration file (created if missing)")->required();
-  set->add_option("ASSIGNMENT", assignments, "key.path=value, the value in YAML (3, fifo, \"0600\", [0, 1])")
+  set->add_option("ASSIGNMENT", assignments,
+                  "key.path=value, the value in YAML (3, fifo, \"0600\", [0, 1])")
       ->required();
   set->callback([&action] {
     action = [] {
@@ -74,10 +78,12 @@ void add_config_commands(CLI::App& app, Action& action) {
         return static_cast<int>(kFailure);
       }
       if (!edited->layout_kept && text && !text->empty()) {
-        std::fprintf(stderr, "%s: a key was added, so the file was re-emitted; its comments are gone\n",
+        std::fprintf(stderr,
+                     "%s: a key was added, so the file was re-emitted; its comments are gone\n",
                      set_file.c_str());
       }
-      std::printf("%s: %zu key%s set\n", set_file.c_str(), assignments.size(), assignments.size() == 1 ? "" : "s");
+      std::printf("%s: %zu key%s set\n", set_file.c_str(), assignments.size(),
+                  assignments.size() == 1 ? "" : "s");
       return static_cast<int>(kOk);
     };
   });

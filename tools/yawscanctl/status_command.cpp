@@ -19,13 +19,14 @@ std::string cpus_text(const nlohmann::json& cpus) {
 void print_human(const nlohmann::json& s) {
   const auto& cfg = s["config"];
   const auto& reload = cfg["last_reload"];
-  std::printf("yawscand %s  pid %d  up %.1f s\n", s.value("version", "?").c_str(), s.value("pid", 0),
-              s.value("uptime_s", 0.0));
-  std::printf("config: %s (generation %d%s)\n", cfg.value("file", "?").c_str(), cfg.value("generation", 0),
-              reload.value("ok", true) ? "" : ", last reload REFUSED");
+  std::printf("yawscand %s  pid %d  up %.1f s\n", s.value("version", "?").c_str(),
+              s.value("pid", 0), s.value("uptime_s", 0.0));
+  std::printf("config: %s (generation %d%s)\n", cfg.value("file", "?").c_str(),
+              cfg.value("generation", 0), reload.value("ok", true) ? "" : ", last reload REFUSED");
   const auto& mem = s["memory"];
   std::printf("memory: %s, %d MiB heap pre-faulted\n",
-              mem.value("locked", false) ? "locked" : ("not locked: " + mem.value("lock_error", "")).c_str(),
+              mem.value("locked", false) ? "locked"
+                                         : ("not locked: " + mem.value("lock_error", "")).c_str(),
               mem.value("heap_prefaulted_mib", 0));
   const auto& wd = s["watchdog"];
   if (wd.value("enabled", false)) {
@@ -35,26 +36,31 @@ void print_human(const nlohmann::json& s) {
   } else {
     std::printf("watchdog: not requested by systemd\n");
   }
-  std::printf("\n%-10s %-6s %4s %-6s %9s %10s %8s %8s %17s %s\n", "thread", "policy", "prio", "cpus",
-              "period", "cycles", "overruns", "missed", "latency avg/max", "state");
+  std::printf("\n%-10s %-6s %4s %-6s %9s %10s %8s %8s %17s %s\n", "thread", "policy", "prio",
+              "cpus", "period", "cycles", "overruns", "missed", "latency avg/max", "state");
   for (const auto& t : s["threads"]) {
     const auto& lat = t["latency_us"];
     char latency[32];
-    std::snprintf(latency, sizeof latency, "%.0f/%.0f us", lat.value("avg", 0.0), lat.value("max", 0.0));
-    std::printf("%-10s %-6s %4d %-6s %7dus %10llu %8llu %8llu %17s %s\n", t.value("name", "?").c_str(),
-                t.value("policy", "?").c_str(), t.value("priority", 0), cpus_text(t["cpus"]).c_str(),
-                t.value("period_us", 0), static_cast<unsigned long long>(t.value("cycles", 0ULL)),
+    std::snprintf(latency, sizeof latency, "%.0f/%.0f us", lat.value("avg", 0.0),
+                  lat.value("max", 0.0));
+    std::printf("%-10s %-6s %4d %-6s %7dus %10llu %8llu %8llu %17s %s\n",
+                t.value("name", "?").c_str(), t.value("policy", "?").c_str(),
+                t.value("priority", 0), cpus_text(t["cpus"]).c_str(), t.value("period_us", 0),
+                static_cast<unsigned long long>(t.value("cycles", 0ULL)),
                 static_cast<unsigned long long>(t.value("overruns", 0ULL)),
                 static_cast<unsigned long long>(t.value("missed_deadlines", 0ULL)), latency,
-                t.value("stalled", false) ? "STALLED" : (t.value("running", false) ? "running" : "stopped"));
+                t.value("stalled", false) ? "STALLED"
+                                          : (t.value("running", false) ? "running" : "stopped"));
   }
-  std::printf("\n%-16s %8s %6s %12s %10s %s\n", "ring", "capacity", "size", "pushed", "dropped", "when full");
+  std::printf("\n%-16s %8s %6s %12s %10s %s\n", "ring", "capacity", "size", "pushed", "dropped",
+              "when full");
   for (const auto& r : s["rings"]) {
     std::printf("%-16s %8llu %6llu %12llu %10llu %s\n", r.value("name", "?").c_str(),
                 static_cast<unsigned long long>(r.value("capacity", 0ULL)),
                 static_cast<unsigned long long>(r.value("size", 0ULL)),
                 static_cast<unsigned long long>(r.value("pushed", 0ULL)),
-                static_cast<unsigned long long>(r.value("dropped", 0ULL)), r.value("full_policy", "").c_str());
+                static_cast<unsigned long long>(r.value("dropped", 0ULL)),
+                r.value("full_policy", "").c_str());
   }
 }
 
@@ -64,14 +70,17 @@ void add_status_command(CLI::App& app, Action& action) {
   static std::string socket = "/run/yawscand/control.sock";
   static bool json = false;
   static int timeout_ms = 2000;
-  CLI::App* status = app.add_subcommand("status", "show the running daemon's threads, rings and counters");
+  CLI::App* status =
+      app.add_subcommand("status", "show the running daemon's threads, rings and counters");
   status->add_option("-s,--socket", socket, "the daemon's control socket (daemon.control_socket)")
       ->capture_default_str();
   status->add_flag("--json", json, "print the daemon's reply as JSON (docs/protocols.md)");
-  status->add_option("--timeout-ms", timeout_ms, "how long to wait for the reply")->capture_default_str();
+  status->add_option("--timeout-ms", timeout_ms, "how long to wait for the reply")
+      ->capture_default_str();
   status->callback([&action] {
     action = [] {
-      auto reply = daemon::control_call(socket, {{"cmd", "status"}}, std::chrono::milliseconds(timeout_ms));
+      auto reply =
+          daemon::control_call(socket, {{"cmd", "status"}}, std::chrono::milliseconds(timeout_ms));
       if (!reply) {
         std::fprintf(stderr, "yawscanctl status: %s\n", reply.error().message.c_str());
         return static_cast<int>(kFailure);

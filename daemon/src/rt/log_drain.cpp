@@ -16,10 +16,18 @@ std::string format_record(const LogRecord& record) {
   for (std::size_t i = 0; i < record.arg_count && i < LogRecord::kMaxArgs; ++i) {
     const LogArg& a = record.args[i];
     switch (a.kind) {
-      case LogArg::Kind::kInt: store.push_back(a.i); break;
-      case LogArg::Kind::kUint: store.push_back(a.u); break;
-      case LogArg::Kind::kDouble: store.push_back(a.d); break;
-      case LogArg::Kind::kText: store.push_back(a.text ? a.text : "(null)"); break;
+      case LogArg::Kind::kInt:
+        store.push_back(a.i);
+        break;
+      case LogArg::Kind::kUint:
+        store.push_back(a.u);
+        break;
+      case LogArg::Kind::kDouble:
+        store.push_back(a.d);
+        break;
+      case LogArg::Kind::kText:
+        store.push_back(a.text ? a.text : "(null)");
+        break;
     }
   }
   try {
@@ -36,7 +44,8 @@ void LogDrain::add(std::string thread_name, RtLog* log) {
 
 void LogDrain::remove(RtLog* log) {
   std::lock_guard lock(mutex_);
-  auto it = std::find_if(sources_.begin(), sources_.end(), [&](const Source& s) { return s.log == log; });
+  auto it =
+      std::find_if(sources_.begin(), sources_.end(), [&](const Source& s) { return s.log == log; });
   if (it == sources_.end()) return;
   drain_source(*it);
   sources_.erase(it);

@@ -56,7 +56,8 @@ core::Expected<void> set_cpu_affinity(const std::vector<int>& cpus) {
   CPU_ZERO(&set);
   for (int cpu : cpus) {
     if (cpu < 0 || cpu >= CPU_SETSIZE) {
-      return core::make_error(ErrorCode::kInvalidArgument, "CPU " + std::to_string(cpu) + " is out of range");
+      return core::make_error(ErrorCode::kInvalidArgument,
+                              "CPU " + std::to_string(cpu) + " is out of range");
     }
     CPU_SET(static_cast<std::size_t>(cpu), &set);
   }

@@ -35,7 +35,8 @@ TEST(ShippedConfig, EveryKeyIsDocumented) {
   auto doc = drivers::read_file(kSource + "/docs/config.md");
   ASSERT_TRUE(doc.has_value()) << doc.error().message;
   for (const auto& path : key_paths()) {
-    EXPECT_NE(doc->find("`" + path + "`"), std::string::npos) << path << " is not in docs/config.md";
+    EXPECT_NE(doc->find("`" + path + "`"), std::string::npos)
+        << path << " is not in docs/config.md";
   }
 }
 

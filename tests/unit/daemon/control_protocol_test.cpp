@@ -12,7 +12,8 @@ TEST(ControlProtocol, AcceptsAnObjectWithACommand) {
 }
 
 TEST(ControlProtocol, RefusesWhatIsNotARequest) {
-  for (const char* bad : {"", "status", "[1,2]", "{\"cmd\": 3}", "{\"command\": \"status\"}", "{\"cmd\":"}) {
+  for (const char* bad :
+       {"", "status", "[1,2]", "{\"cmd\": 3}", "{\"command\": \"status\"}", "{\"cmd\":"}) {
     auto r = parse_control_request(bad);
     ASSERT_FALSE(r) << bad;
     EXPECT_EQ(r.error().code, core::ErrorCode::kParse);

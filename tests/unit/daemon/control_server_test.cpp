@@ -23,8 +23,9 @@ using namespace std::chrono_literals;
 class ControlServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("yawscan_ctl_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("yawscan_ctl_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     path_ = (dir_ / "run" / "control.sock").string();
   }
@@ -91,7 +92,8 @@ TEST_F(ControlServerTest, SeveralRequestsInOneWriteGetSeveralReplies) {
 
 TEST_F(ControlServerTest, SecondServerOnALiveSocketIsRefused) {
   auto server = open_server();
-  auto second = ControlServer::open({path_, 0660, "", 4}, [](const nlohmann::json&) { return nlohmann::json{}; });
+  auto second = ControlServer::open({path_, 0660, "", 4},
+                                    [](const nlohmann::json&) { return nlohmann::json{}; });
   ASSERT_FALSE(second);
   EXPECT_THAT(second.error().message, HasSubstr("already answers"));
 }

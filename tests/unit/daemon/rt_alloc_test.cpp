@@ -70,7 +70,8 @@ TEST(RtAllocation, RtLogAllocatesNothing) {
   RtLog log(64);
   const long n = allocations_in([&] {
     for (int i = 0; i < 500; ++i) {
-      log.log(core::mono_from_ns(i), config::LogLevel::kWarn, "cycle {} took {} us on {}", i, 1.5, "cpu0");
+      log.log(core::mono_from_ns(i), config::LogLevel::kWarn, "cycle {} took {} us on {}", i, 1.5,
+              "cpu0");
     }
   });
   EXPECT_EQ(n, 0);

@@ -65,7 +65,8 @@ TEST(LogDrain, WritesRecordsToSpdlogWithTheThreadName) {
 
 TEST(LogDrain, RemoveDrainsWhatIsLeft) {
   std::ostringstream out;
-  auto logger = std::make_shared<spdlog::logger>("drain_test2", std::make_shared<spdlog::sinks::ostream_sink_mt>(out));
+  auto logger = std::make_shared<spdlog::logger>(
+      "drain_test2", std::make_shared<spdlog::sinks::ostream_sink_mt>(out));
   logger->set_pattern("%v");
   auto previous = spdlog::default_logger();
   spdlog::set_default_logger(logger);

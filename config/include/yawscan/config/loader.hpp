@@ -13,8 +13,8 @@ namespace yawscan::config {
 
 struct Diagnostic {
   std::string file;
-  int line = 0;    // 1-based; 0 when the place is unknown
-  int column = 0;  // 1-based
+  int line = 0;          // 1-based; 0 when the place is unknown
+  int column = 0;        // 1-based
   std::string key_path;  // "threads.lms_rx.priority"; empty for syntax errors
   std::string reason;
 
@@ -44,7 +44,7 @@ struct EditedText {
   bool layout_kept = true;  // false: re-emitted, comments are gone
 };
 ConfigResult<EditedText> apply_assignments(const std::string& text, const std::string& file,
-                                            const std::vector<std::string>& assignments);
+                                           const std::vector<std::string>& assignments);
 
 // Joins diagnostics, one per line.
 std::string to_string(const Diagnostics& diagnostics);

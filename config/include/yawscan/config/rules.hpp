@@ -45,7 +45,7 @@ struct NonEmpty {
 struct AbsolutePath {
   Reason operator()(const std::string& s) const {
     return (s.empty() || s.front() != '/') ? Reason{"'" + s + "' is not an absolute path"}
-                                            : std::nullopt;
+                                           : std::nullopt;
   }
 };
 

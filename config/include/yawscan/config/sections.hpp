@@ -69,7 +69,7 @@ struct MemoryConfig {
 };
 
 struct SupervisorConfig {
-  int check_period_ms = 100;  // how often heartbeats are compared
+  int check_period_ms = 100;   // how often heartbeats are compared
   int stall_timeout_ms = 500;  // a hard-timed thread silent this long is stalled
 
   template <class V>

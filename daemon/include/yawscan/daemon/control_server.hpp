@@ -38,7 +38,8 @@ class ControlServer {
   const std::string& path() const { return options_.path; }
 
  private:
-  ControlServer(Options options, Handler handler, drivers::UniqueFd listen_fd, drivers::UniqueFd wake_fd);
+  ControlServer(Options options, Handler handler, drivers::UniqueFd listen_fd,
+                drivers::UniqueFd wake_fd);
   void run();
 
   Options options_;

@@ -2,9 +2,9 @@
 // (temporary file in the same directory, fsync, rename, fsync of the directory).
 #pragma once
 
+#include <sys/types.h>
 #include <string>
 #include <string_view>
-#include <sys/types.h>
 
 #include "yawscan/core/error.hpp"
 

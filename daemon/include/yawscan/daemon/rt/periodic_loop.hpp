@@ -13,9 +13,9 @@ namespace yawscan::daemon {
 
 // Updated by the loop's thread, readable from any thread (relaxed atomics).
 struct LoopCounters {
-  std::atomic<std::uint64_t> cycles{0};     // also the thread's heartbeat
-  std::atomic<std::uint64_t> overruns{0};   // cycles that ended after the next deadline
-  std::atomic<std::uint64_t> missed{0};     // deadlines skipped because of overruns
+  std::atomic<std::uint64_t> cycles{0};    // also the thread's heartbeat
+  std::atomic<std::uint64_t> overruns{0};  // cycles that ended after the next deadline
+  std::atomic<std::uint64_t> missed{0};    // deadlines skipped because of overruns
   std::atomic<std::int64_t> last_latency_ns{0};
   std::atomic<std::int64_t> max_latency_ns{0};
   std::atomic<std::int64_t> sum_latency_ns{0};
@@ -45,7 +45,7 @@ class PeriodicLoop {
 
  private:
   core::MonoTime start();
-  core::MonoTime wait_until(core::MonoTime deadline);   // records the wake-up latency
+  core::MonoTime wait_until(core::MonoTime deadline);     // records the wake-up latency
   core::MonoTime next_deadline(core::MonoTime deadline);  // counts overruns, skips missed
 
   core::Nanos period_;

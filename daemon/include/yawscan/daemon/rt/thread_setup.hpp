@@ -20,8 +20,8 @@ void prefault_stack(std::size_t bytes);
 
 // What apply_thread_spec achieved; refusals are in the messages, never fatal.
 struct ThreadSetupResult {
-  bool realtime = false;   // SCHED_FIFO is in force
-  bool pinned = false;     // the affinity asked for is in force
+  bool realtime = false;       // SCHED_FIFO is in force
+  bool pinned = false;         // the affinity asked for is in force
   std::string sched_error;     // empty when scheduling was applied
   std::string affinity_error;  // empty when affinity was applied (or none asked)
 };
