@@ -1,14 +1,15 @@
 # The one place that sets the language standard and warnings for every yawscan target.
 #
 # Warning set: -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow
-# -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual -Wnull-dereference
-# -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough; -Werror when YAWSCAN_WERROR is ON.
+# -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual -Wdouble-promotion -Wformat=2
+# -Wimplicit-fallthrough; -Werror when YAWSCAN_WERROR is ON. -Wnull-dereference is left out:
+# g++ 12 reports false positives inside libstdc++'s std::string at -O2 (through CLI11).
 function(yawscan_target_options target)
   target_compile_features(${target} PUBLIC cxx_std_20)
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
   target_compile_options(${target} PRIVATE
     -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow
-    -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual -Wnull-dereference
+    -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual
     -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
   if(YAWSCAN_WERROR)
     target_compile_options(${target} PRIVATE -Werror)

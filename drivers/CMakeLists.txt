@@ -1,4 +1,5 @@
 # yawscan_drivers: device codecs (pure) and transports (fds, files, serial, CAN, Modbus, GPIO).
 yawscan_library(yawscan_drivers
   SOURCES src/unique_fd.cpp src/file_io.cpp
+    src/lms/lms_frame.cpp src/lms/lms_framer.cpp src/lms/lms_messages.cpp
   PUBLIC_DEPS yawscan_core)

@@ -14,7 +14,9 @@ packages=(
   # fuzzing and sanitizers (clang's libFuzzer runtime)
   clang libclang-rt-14-dev
   # service checks (systemd-analyze), jitter reference (cyclictest), aarch64 cross build + emulator
-  systemd rt-tests g++-aarch64-linux-gnu qemu-user
+  systemd rt-tests g++-aarch64-linux-gnu qemu-user file
+  # formatting check
+  clang-format
 )
 
 missing=()

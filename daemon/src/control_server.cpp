@@ -150,10 +150,6 @@ void ControlServer::run() {
       return;
     }
     if (fds[0].revents != 0) break;
-    if (fds[1].revents & POLLIN) {
-      UniqueFd c(::accept4(listen_fd_.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK));
-      if (c.valid()) clients.push_back(Client{std::move(c), {}, {}});
-    }
     for (std::size_t i = 0; i < clients.size(); ++i) {
       Client& c = clients[i];
       const short ev = fds[i + 2].revents;
@@ -188,6 +184,11 @@ void ControlServer::run() {
         fds.erase(fds.begin() + static_cast<std::ptrdiff_t>(i) + 2);
         --i;
       }
+    }
+    // Accept last: fds[] describes only the clients that were polled.
+    if (fds[1].revents & POLLIN) {
+      UniqueFd c(::accept4(listen_fd_.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK));
+      if (c.valid()) clients.push_back(Client{std::move(c), {}, {}});
     }
   }
 }

@@ -12,6 +12,14 @@
 #include <cstring>
 #include <string>
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define YAWSCAN_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define YAWSCAN_SANITIZED 1
+#endif
+#endif
+
 namespace yawscan::daemon {
 
 using core::ErrorCode;
@@ -103,11 +111,16 @@ ThreadSetupResult apply_thread_spec(std::string_view name, const config::ThreadS
 MemorySetupResult setup_memory(const config::MemoryConfig& memory) {
   MemorySetupResult r;
   if (memory.lock) {
+#ifdef YAWSCAN_SANITIZED
+    // Sanitizer runtimes map terabytes of shadow memory; locking it would exhaust the machine.
+    r.lock_error = "mlockall skipped in a sanitizer build";
+#else
     if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       r.locked = true;
     } else {
       r.lock_error = std::string("mlockall: ") + std::strerror(errno);
     }
+#endif
   }
   if (memory.prefault_heap_mib > 0) {
     // Keep freed memory in the process: no trimming and no mmap'd chunks given back.

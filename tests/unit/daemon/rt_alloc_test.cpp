@@ -12,8 +12,12 @@
 
 namespace {
 std::atomic<long> g_allocations{0};
-}
+int* volatile g_escape = nullptr;  // keeps the optimiser from eliding the probe allocation
+}  // namespace
 
+// The replacements pair malloc with free; g++ cannot see that and warns about the pairing.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -29,6 +33,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace yawscan::daemon {
 namespace {
@@ -48,7 +53,11 @@ long allocations_in(F&& f) {
 
 TEST(RtAllocation, CountingOperatorNewSeesAllocations) {
   // Guards against a counter that cannot fail.
-  EXPECT_GE(allocations_in([] { delete new int(3); }), 1);
+  EXPECT_GE(allocations_in([] {
+              g_escape = new int(3);
+              delete g_escape;
+            }),
+            1);
 }
 
 TEST(RtAllocation, RingHandOffAllocatesNothing) {

@@ -55,7 +55,9 @@ TEST(LogDrain, WritesRecordsToSpdlogWithTheThreadName) {
   drain.add("lms_rx", &log);
   drain.start();
   log.log(core::MonoTime{}, config::LogLevel::kWarn, "overrun #{}", 3);
-  for (int i = 0; i < 30000 && out.str().find("overrun") == std::string::npos; ++i) {
+  // Wait until the drain thread has taken the record (an atomic counter), then join it before
+  // reading the stream it writes to.
+  for (int i = 0; i < 30000 && log.ring().counters().popped == 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));  // polls a condition, bounded
   }
   drain.stop();
