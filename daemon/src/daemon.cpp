@@ -176,8 +176,6 @@ void Daemon::reload() {
     config_ = std::move(*loaded);
     config_.daemon = kept;
     monitor_ = HeartbeatMonitor(std::chrono::milliseconds(config_.supervisor.stall_timeout_ms));
-    ++generation_;
-    reload_ = ReloadInfo{true, "", now};
   }
   if (restart) {
     MemorySetupResult memory = setup_memory(config_.memory);
@@ -186,6 +184,12 @@ void Daemon::reload() {
       memory_ = std::move(memory);
     }
     start_pipeline();
+  }
+  {
+    // Only now is the reload complete: status never shows the new generation half applied.
+    std::lock_guard lock(state_mutex_);
+    ++generation_;
+    reload_ = ReloadInfo{true, "", now};
   }
   spdlog::info("reload: configuration generation {} in force", generation_);
   notifier_.ready("running");

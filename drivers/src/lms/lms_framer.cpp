@@ -18,6 +18,11 @@ Framer::Check Framer::check() const {
   if (len < min_len || len > kMaxLen) return Check::kBad;
   const std::size_t total = len + kOverhead;
   if (size_ < total) return Check::kNeedMore;
+  if (source_ == FrameSource::kDevice) {
+    const std::uint8_t status = buffer_[total - 3];
+    if ((status & 0x07) > 4) return Check::kBadChecksum;  // reserved error levels 5-7
+    if (!any_status_family_ && ((status >> 3) & 0x03) != 0x02) return Check::kBadChecksum;
+  }
   const std::uint16_t got =
       static_cast<std::uint16_t>(buffer_[total - 2] | (buffer_[total - 1] << 8));
   return checksum(std::span<const std::uint8_t>(buffer_.data(), total - 2)) == got
@@ -30,10 +35,14 @@ void Framer::drop_first() {
   const auto* begin = buffer_.data() + 1;
   const auto* end = buffer_.data() + size_;
   const auto* next = std::find(begin, end, kStx);
-  counters_.dropped_bytes += static_cast<std::uint64_t>(next - buffer_.data());
-  const auto keep = static_cast<std::size_t>(end - next);
-  std::memmove(buffer_.data(), next, keep);
-  size_ = keep;
+  const auto skipped = static_cast<std::size_t>(next - buffer_.data());
+  counters_.dropped_bytes += skipped;
+  discard_front(skipped);
+}
+
+void Framer::discard_front(std::size_t n) {
+  std::memmove(buffer_.data(), buffer_.data() + n, size_ - n);
+  size_ -= n;
 }
 
 }  // namespace yawscan::drivers::lms

@@ -25,19 +25,21 @@ TEST(PeriodicLoop, RunsUntilStoppedAndCountsCycles) {
   EXPECT_GE(loop.counters().max_latency_ns.load(), 0);
 }
 
-TEST(PeriodicLoop, WakesOnAbsoluteDeadlines) {
+TEST(PeriodicLoop, NeverWakesBeforeItsAbsoluteDeadline) {
   PeriodicLoop loop(2ms);
   std::atomic<bool> stop{false};
-  core::MonoTime first{}, last{};
-  int steps = 0;
+  std::vector<core::MonoTime> woke;
+  woke.reserve(6);
+  const core::MonoTime t0 = mono_now();  // the loop's first deadline is at least t0 + period
   loop.run(stop, [&](core::MonoTime now) {
-    if (steps == 0) first = now;
-    last = now;
-    if (++steps == 6) stop.store(true);
+    woke.push_back(now);
+    if (woke.size() == 6) stop.store(true);
   });
-  // Five periods between the first and the sixth wake-up, never fewer (absolute deadlines
-  // cannot come early; lateness is not asserted).
-  EXPECT_GE(last - first, 5 * 2ms - 1ms);
+  // Deadline i is start + (i + 1) periods with start >= t0, and clock_nanosleep with
+  // TIMER_ABSTIME never returns early. How late a wake-up is, is not asserted.
+  for (std::size_t i = 0; i < woke.size(); ++i) {
+    EXPECT_GE(woke[i] - t0, static_cast<std::int64_t>(i + 1) * 2ms) << "wake-up " << i;
+  }
 }
 
 TEST(PeriodicLoop, SlowStepIsCountedAsOverrunAndSkipsMissedDeadlines) {

@@ -2,7 +2,9 @@
 // (1..812), collects LEN + 6 bytes and checks the checksum. On a bad address, LEN or checksum
 // it drops ONE byte and rescans what it already holds (never skipping the claimed length, so a
 // real header inside the bad bytes is found). Single ACK/NAK bytes between telegrams are
-// reported. Fixed buffer, no allocation: safe on a hard-timed thread.
+// reported. A device telegram must also end in a plausible status byte (no reserved error
+// level; the device family an LMS 291 reports, unless told otherwise), which turns most
+// checksum collisions into rejections. Fixed buffer, no allocation: safe on a hard-timed thread.
 #pragma once
 
 #include <array>
@@ -33,7 +35,10 @@ class Framer {
  public:
   enum class Event { kTelegram, kAckByte, kNakByte };
 
-  explicit Framer(FrameSource source = FrameSource::kDevice) : source_(source) {}
+  // `any_status_family`: accept every device family in the status byte (bits 3-4), not just
+  // "LMS xx6" (10b), which every LMS 291 reply carries.
+  explicit Framer(FrameSource source = FrameSource::kDevice, bool any_status_family = false)
+      : source_(source), any_status_family_(any_status_family) {}
 
   // Feeds bytes; calls sink(Event, const Frame&) for each telegram / ACK / NAK found (the frame
   // is empty for ACK and NAK and valid only during the call).
@@ -45,25 +50,18 @@ class Framer {
   template <class Sink>
   void push(std::uint8_t byte, Sink&& sink) {
     ++counters_.bytes;
-    if (size_ == 0) {
-      if (byte == kStx) {
-        buffer_[size_++] = byte;
-      } else if (byte == kAck) {
-        ++counters_.acks;
-        sink(Event::kAckByte, Frame{});
-      } else if (byte == kNak) {
-        ++counters_.naks;
-        sink(Event::kNakByte, Frame{});
-      } else {
-        ++counters_.dropped_bytes;
-      }
+    if (size_ == 0 && byte != kStx) {
+      note_between(byte, sink);
       return;
     }
     buffer_[size_++] = byte;
     settle(sink);
   }
 
-  void reset() { size_ = 0; }
+  void reset() {
+    size_ = 0;
+    borrowed_ = false;
+  }
   std::size_t pending() const { return size_; }
   const FramerCounters& counters() const { return counters_; }
 
@@ -71,31 +69,61 @@ class Framer {
   enum class Check { kNeedMore, kBad, kComplete, kBadChecksum };
 
   Check check() const;
-  void drop_first();  // drops buffer_[0] and everything up to the next STX
+  void drop_first();                  // drops buffer_[0] and everything up to the next STX
+  void discard_front(std::size_t n);  // removes the first n bytes
+
+  // A byte between telegrams: ACK and NAK are reported, anything else is dropped.
+  template <class Sink>
+  void note_between(std::uint8_t byte, Sink& sink) {
+    if (byte == kAck) {
+      ++counters_.acks;
+      sink(Event::kAckByte, Frame{});
+    } else if (byte == kNak) {
+      ++counters_.naks;
+      sink(Event::kNakByte, Frame{});
+    } else {
+      ++counters_.dropped_bytes;
+    }
+  }
 
   // Re-examines the buffer after a byte arrived or bytes were dropped.
   template <class Sink>
   void settle(Sink& sink) {
     while (size_ > 0) {
-      switch (check()) {
+      const Check c = check();
+      switch (c) {
         case Check::kNeedMore:
           return;
         case Check::kComplete: {
-          const std::size_t len = buffer_[2] | (std::size_t{buffer_[3]} << 8);
-          const std::span<const std::uint8_t> raw(buffer_.data(), len + kOverhead);
-          Frame f{buffer_[1], buffer_[4], raw.subspan(5, len - 1), raw};
+          const std::size_t total = (buffer_[2] | (std::size_t{buffer_[3]} << 8)) + kOverhead;
+          const std::span<const std::uint8_t> raw(buffer_.data(), total);
+          Frame f{buffer_[1], buffer_[4], raw.subspan(5, total - kOverhead - 1), raw};
           ++counters_.telegrams;
           sink(Event::kTelegram, f);
-          size_ = 0;
-          return;
+          // A last checksum byte of 02h may also be the STX of a telegram whose own first byte
+          // was lost: keep it as a tentative start ("borrowed"), given up silently if nothing
+          // valid follows. Other bytes held after the frame (left by a rescan) arrived after
+          // it: hunt through them.
+          borrowed_ = buffer_[total - 1] == kStx;
+          std::size_t next = borrowed_ ? total - 1 : total;
+          if (!borrowed_) {
+            for (; next < size_ && buffer_[next] != kStx; ++next) note_between(buffer_[next], sink);
+          }
+          discard_front(next);
+          break;
         }
         case Check::kBad:
-          ++counters_.bad_headers;
-          ++counters_.resyncs;
-          drop_first();
-          break;
         case Check::kBadChecksum:
-          ++counters_.checksum_errors;
+          if (borrowed_) {
+            // The tentative start led nowhere: it was just the frame's checksum byte. What
+            // follows it is genuine stream after that frame.
+            borrowed_ = false;
+            std::size_t next = 1;
+            for (; next < size_ && buffer_[next] != kStx; ++next) note_between(buffer_[next], sink);
+            discard_front(next);
+            break;
+          }
+          ++(c == Check::kBad ? counters_.bad_headers : counters_.checksum_errors);
           ++counters_.resyncs;
           drop_first();
           break;
@@ -104,8 +132,10 @@ class Framer {
   }
 
   FrameSource source_;
+  bool any_status_family_;
   std::array<std::uint8_t, kMaxTelegram> buffer_{};
   std::size_t size_ = 0;
+  bool borrowed_ = false;  // buffer_[0] is the last byte of the frame just delivered
   FramerCounters counters_;
 };
 
