@@ -70,7 +70,7 @@ for stage in $stages; do
       ;;
     fuzz)
       note "fuzz: libFuzzer targets"
-      build fuzz --target config_fuzz control_fuzz && check "fuzz" tests/fuzz/run.sh build/fuzz "${YAWSCAN_FUZZ_SECONDS:-20}"
+      build fuzz --target config_fuzz control_fuzz lms_fuzz && check "fuzz" tests/fuzz/run.sh build/fuzz "${YAWSCAN_FUZZ_SECONDS:-20}"
       ;;
     aarch64)
       note "aarch64: cross build of yawscan_core and its tests, run under qemu-aarch64"

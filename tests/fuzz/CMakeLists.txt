@@ -9,3 +9,4 @@ endfunction()
 
 yawscan_fuzzer(config_fuzz config_fuzz.cpp yawscan_config)
 yawscan_fuzzer(control_fuzz control_fuzz.cpp yawscan_daemon)
+yawscan_fuzzer(lms_fuzz lms_fuzz.cpp yawscan_drivers)
