@@ -6,3 +6,4 @@ yawscan_target_options(yawscanctl)
 install(TARGETS yawscanctl RUNTIME DESTINATION bin)
 
 add_subdirectory(bench)
+add_subdirectory(sim)

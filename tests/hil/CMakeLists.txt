@@ -3,3 +3,7 @@ yawscan_test(daemon_hil_tests
   SOURCES process.cpp daemon_process_test.cpp
   LIBS nlohmann_json::nlohmann_json LABEL hil)
 add_dependencies(daemon_hil_tests yawscand yawscanctl)
+
+yawscan_test(lms_hil_tests
+  SOURCES lms_pty_test.cpp
+  LIBS yawscan_sim yawscan_drivers LABEL hil)

@@ -21,3 +21,8 @@ if(NOT YAWSCAN_CORE_ONLY)
     SOURCES daemon/rt_alloc_test.cpp
     LIBS yawscan_daemon LABEL pipeline)
 endif()
+if(NOT YAWSCAN_CORE_ONLY)
+  yawscan_test(sim_unit_tests
+    SOURCES sim/lms_device_test.cpp
+    LIBS yawscan_sim LABEL unit)
+endif()

@@ -57,7 +57,7 @@ TEST_P(ChecksumVector, MatchesTheReference) {
 TEST_P(ChecksumVector, EncodeFrameReproducesTheTelegram) {
   const auto t = hex(GetParam());
   const bool reply = t[1] >= 0x80;
-  const std::size_t len = t[2] | (t[3] << 8);
+  const std::size_t len = t[2] | (std::size_t{t[3]} << 8);
   const std::size_t data_size = len - 1 - (reply ? 1 : 0);
   const std::span<const std::uint8_t> data(t.data() + 5, data_size);
   const std::uint8_t status = reply ? t[5 + data_size] : 0;

@@ -100,6 +100,7 @@ class Framer {
           Frame f{buffer_[1], buffer_[4], raw.subspan(5, total - kOverhead - 1), raw};
           ++counters_.telegrams;
           sink(Event::kTelegram, f);
+          if (size_ < total) return;  // the sink called reset()
           // A last checksum byte of 02h may also be the STX of a telegram whose own first byte
           // was lost: keep it as a tentative start ("borrowed"), given up silently if nothing
           // valid follows. Other bytes held after the frame (left by a rescan) arrived after

@@ -1,0 +1,193 @@
+// LmsPty (see header).
+#include "yawscan/sim/lms_pty.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <stdlib.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "yawscan/drivers/file_io.hpp"
+#include "yawscan/drivers/serial_port.hpp"
+
+namespace yawscan::sim {
+
+using core::ErrorCode;
+
+namespace {
+
+double now_s() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+double byte_seconds(lms::Baud b) {
+  return 10.0 / static_cast<double>(static_cast<std::uint32_t>(b));
+}
+
+}  // namespace
+
+LmsPty::LmsPty(LmsDeviceConfig config, const LmsScene& scene) : device_(std::move(config), scene) {}
+
+core::Expected<std::unique_ptr<LmsPty>> LmsPty::open(LmsDeviceConfig config, const LmsScene& scene,
+                                                     std::string link_path) {
+  std::unique_ptr<LmsPty> p(new LmsPty(std::move(config), scene));
+  p->master_.reset(::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC));
+  if (!p->master_.valid() || ::grantpt(p->master_.get()) != 0 ||
+      ::unlockpt(p->master_.get()) != 0) {
+    return core::make_error(ErrorCode::kIo,
+                            std::string("cannot create a pty: ") + std::strerror(errno));
+  }
+  char name[128];
+  if (::ptsname_r(p->master_.get(), name, sizeof name) != 0) {
+    return core::make_error(ErrorCode::kIo, "ptsname failed");
+  }
+  p->slave_path_ = name;
+  p->slave_keepalive_.reset(::open(name, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC));
+  // Raw from the start (the pair shares one termios), at the power-on speed.
+  termios t{};
+  ::tcgetattr(p->master_.get(), &t);
+  ::cfmakeraw(&t);
+  ::cfsetspeed(&t, B9600);
+  ::tcsetattr(p->master_.get(), TCSANOW, &t);
+  if (!link_path.empty()) {
+    const std::string tmp = link_path + ".new";
+    ::unlink(tmp.c_str());
+    if (::symlink(name, tmp.c_str()) != 0 || ::rename(tmp.c_str(), link_path.c_str()) != 0) {
+      return core::make_error(ErrorCode::kIo,
+                              drivers::errno_message("cannot link", link_path, errno));
+    }
+    p->link_path_ = std::move(link_path);
+  }
+  return p;
+}
+
+LmsPty::~LmsPty() {
+  stop();
+  if (!link_path_.empty()) ::unlink(link_path_.c_str());
+}
+
+void LmsPty::start() {
+  if (running_.exchange(true)) return;
+  thread_ = std::thread([this] { run(); });
+}
+
+void LmsPty::stop() {
+  if (running_.exchange(false) && thread_.joinable()) thread_.join();
+}
+
+LmsPty::Counters LmsPty::counters() const {
+  std::lock_guard lock(mutex_);
+  Counters c = counters_;
+  c.scans_sent = device_.scans_sent();
+  c.scans_dropped = device_.scans_dropped();
+  return c;
+}
+
+std::vector<ScanRecord> LmsPty::recent_scans() const {
+  std::lock_guard lock(mutex_);
+  return {device_.recent_scans().begin(), device_.recent_scans().end()};
+}
+
+lms::Baud LmsPty::baud() const {
+  std::lock_guard lock(mutex_);
+  return device_.baud();
+}
+
+void LmsPty::run() {
+  struct Pending {
+    lms::Bytes bytes;
+    std::size_t sent = 0;
+    std::optional<lms::Baud> switch_after;
+  };
+  std::deque<Pending> queue;
+  std::vector<LmsDevice::Output> out;
+  lms::Baud wire = lms::Baud::k9600;  // the speed bytes are on the wire at (lags a baud change)
+  double next_byte_s = now_s();       // when the line is free for the next byte
+  {
+    std::lock_guard lock(mutex_);
+    device_.power_on(out);
+    wire = device_.baud();
+  }
+  auto enqueue = [&] {
+    for (auto& o : out) queue.push_back(Pending{std::move(o.bytes), 0, o.switch_baud_after});
+    out.clear();
+  };
+  enqueue();
+  std::uint8_t buf[1024];
+  while (running_.load(std::memory_order_acquire)) {
+    const double now = now_s();
+    // Put on the wire every byte whose time has come.
+    while (!queue.empty() && next_byte_s <= now) {
+      Pending& p = queue.front();
+      if (p.sent == p.bytes.size()) {
+        if (p.switch_after) wire = *p.switch_after;
+        queue.pop_front();
+        continue;
+      }
+      // An idle line starts now; then every byte whose start time has come goes in one write.
+      if (next_byte_s < now - byte_seconds(wire)) next_byte_s = now;
+      const auto due = static_cast<std::size_t>((now - next_byte_s) / byte_seconds(wire)) + 1;
+      const std::size_t n = std::min(due, p.bytes.size() - p.sent);
+      const ssize_t w = ::write(master_.get(), p.bytes.data() + p.sent, n);
+      if (w <= 0) break;  // the pty buffer is full: the host is not reading
+      p.sent += static_cast<std::size_t>(w);
+      next_byte_s += static_cast<double>(w) * byte_seconds(wire);
+      std::lock_guard lock(mutex_);
+      counters_.bytes_out += static_cast<std::uint64_t>(w);
+    }
+    if (!queue.empty() && queue.front().sent == queue.front().bytes.size()) {
+      if (queue.front().switch_after) wire = *queue.front().switch_after;
+      queue.pop_front();
+    }
+    // A scan that is due goes behind whatever is queued; the device drops it if the line was
+    // still busy when the scan completed (a real LMS does not queue scans).
+    {
+      double line_free = next_byte_s;
+      for (const auto& p : queue) {
+        line_free = std::max(line_free, now) +
+                    static_cast<double>(p.bytes.size() - p.sent) * byte_seconds(wire);
+      }
+      std::lock_guard lock(mutex_);
+      if (auto scan = device_.scan_due(now, line_free))
+        queue.push_back(Pending{std::move(*scan), 0, std::nullopt});
+    }
+    // Sleep until the next byte, the next scan, or host input.
+    double wake = now + 0.05;
+    if (!queue.empty()) wake = std::min(wake, std::max(next_byte_s, now + 0.0002));
+    {
+      std::lock_guard lock(mutex_);
+      if (auto t = device_.next_scan_time()) wake = std::min(wake, *t);
+    }
+    const double wait = std::max(0.0, wake - now_s());
+    pollfd p{master_.get(), POLLIN, 0};
+    const timespec ts{static_cast<time_t>(wait),
+                      static_cast<long>((wait - std::floor(wait)) * 1e9)};
+    if (::ppoll(&p, 1, &ts, nullptr) > 0 && (p.revents & POLLIN)) {
+      const ssize_t n = ::read(master_.get(), buf, sizeof buf);
+      if (n > 0) {
+        const auto host_baud = drivers::termios2_io::get_baud(master_.get());
+        std::lock_guard lock(mutex_);
+        counters_.bytes_in += static_cast<std::uint64_t>(n);
+        const bool same_speed = host_baud &&
+                                *host_baud == static_cast<std::uint32_t>(device_.baud()) &&
+                                device_.baud() == wire;
+        if (same_speed) {
+          device_.receive(std::span<const std::uint8_t>(buf, static_cast<std::size_t>(n)), now_s(),
+                          out);
+        } else {
+          counters_.bytes_lost_baud += static_cast<std::uint64_t>(n);
+        }
+      }
+      enqueue();
+    }
+  }
+}
+
+}  // namespace yawscan::sim
