@@ -1,5 +1,5 @@
 yawscan_test(core_unit_tests
-  SOURCES core/latency_histogram_test.cpp core/time_test.cpp
+  SOURCES core/latency_histogram_test.cpp core/time_test.cpp core/scan_clock_test.cpp
   LIBS yawscan_core LABEL unit)
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests
