@@ -5,5 +5,6 @@ yawscan_test(daemon_hil_tests
 add_dependencies(daemon_hil_tests yawscand yawscanctl)
 
 yawscan_test(lms_hil_tests
-  SOURCES lms_pty_test.cpp
-  LIBS yawscan_sim yawscan_drivers LABEL hil)
+  SOURCES process.cpp lms_pty_test.cpp
+  LIBS yawscan_sim yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
+add_dependencies(lms_hil_tests yawscanctl)

@@ -3,6 +3,11 @@
 // decoded ranges equal the simulator's ground truth exactly.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
+#include <sstream>
+
+#include "process.hpp"
 #include "yawscan/drivers/lms/lms_host.hpp"
 #include "yawscan/sim/lms_pty.hpp"
 
@@ -143,6 +148,59 @@ TEST_F(LmsOverPty, RefusedCommandIsAnErrorNotATimeout) {
   auto r = host.transact(request_variant({180, 100}), kVariantReply, 2s);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, core::ErrorCode::kRefused);
+}
+
+const std::string kCtl = std::string(YAWSCAN_BINARY_DIR) + "/tools/yawscanctl";
+
+TEST_F(LmsOverPty, ProbeToolReportsTheUnit) {
+  start_sim();
+  const test::CommandResult r =
+      test::run_command(kCtl + " lms probe --json --device " + sim_->path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["type"], "LMS291;S05");
+  EXPECT_EQ(j["firmware"], "X01.27");
+  EXPECT_EQ(j["baud"], 9600);
+  EXPECT_EQ(j["units"], "cm");
+  EXPECT_EQ(j["variant"]["angle_deg"], 180);
+  EXPECT_DOUBLE_EQ(j["variant"]["resolution_deg"].get<double>(), 0.5);
+}
+
+TEST_F(LmsOverPty, DumpToolPrintsTheSimulatedRangesExactly) {
+  start_sim();
+  const test::CommandResult r = test::run_command(
+      kCtl + " lms dump --json --baud 38400 --variant 180x1 --count 3 --device " + sim_->path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto truth = sim_->recent_scans();
+  std::istringstream lines(r.output);
+  std::string line;
+  int scans = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["count"], 181);
+    EXPECT_EQ(j["units"], "cm");
+    EXPECT_DOUBLE_EQ(j["resolution_deg"].get<double>(), 1.0);
+    EXPECT_DOUBLE_EQ(j["start_deg"].get<double>(), 0.0);
+    EXPECT_EQ(j["status"], 0x10);
+    EXPECT_TRUE(j["t_ns"].is_number_integer());
+    const auto& ranges = j["ranges_mm"];
+    bool found = false;
+    for (const auto& rec : truth) {
+      if (rec.ranges_m.size() != ranges.size()) continue;
+      bool same = true;
+      for (std::size_t i = 0; i < ranges.size() && same; ++i) {
+        const auto& want = rec.ranges_m[i];
+        same = want ? (ranges[i].is_number() &&
+                       ranges[i].get<std::int64_t>() == std::llround(*want * 1000.0))
+                    : ranges[i].is_null();
+      }
+      found = found || same;
+    }
+    EXPECT_TRUE(found) << "scan " << scans << " is not one the simulator sent";
+    ++scans;
+  }
+  EXPECT_EQ(scans, 3);
+  EXPECT_EQ(sim_->baud(), Baud::k9600) << "dump must leave the unit at 9600";
 }
 
 }  // namespace

@@ -3,3 +3,7 @@
 yawscan_library(yawscan_sim
   SOURCES src/lms_scene.cpp src/lms_device.cpp src/lms_pty.cpp
   PUBLIC_DEPS yawscan_drivers)
+
+add_executable(yawscan-sim-lms src/sim_lms_main.cpp)
+target_link_libraries(yawscan-sim-lms PRIVATE yawscan_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+yawscan_target_options(yawscan-sim-lms)

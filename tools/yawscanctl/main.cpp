@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   Action action;
   add_config_commands(app, action);
   add_status_command(app, action);
+  add_lms_commands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
