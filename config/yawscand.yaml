@@ -47,3 +47,18 @@ threads:
     priority: 70
     cpus: []
     period_us: 1000
+
+# The SICK LMS 291 (docs/config.md "lms"). A missing device is not an error: the daemon keeps
+# trying every reconnect_ms and shows why in `yawscanctl status`.
+lms:
+  enabled: true
+  device: /dev/lms291       # the udev symlink of systemd/99-lms291.rules
+  baud: 500000              # streaming baud: 9600, 19200, 38400, 500000 (RS-422 only)
+  variant: "180x1"          # 180x1, 180x0.5, 100x1, 100x0.5, 100x0.25
+  units: mm                 # mm (8 m in mode 0) or cm (80 m)
+  measuring_mode: 0         # value layout: 0 (13 bits + fields + dazzle) ... 6, 15
+  internal_delay_us: 6667   # sweep end to first byte (docs/lms-timing.md)
+  stall_periods: 3          # no scan for this many scan periods: stalled, restart the stream
+  reconnect_ms: 1000        # retry period while the unit is missing
+  ring_capacity: 64         # scans buffered for the assembler (drop-newest when full)
+  any_status_family: false  # accept status bytes of other LMS families than xx6

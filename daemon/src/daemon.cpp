@@ -41,6 +41,7 @@ std::string pipeline_fingerprint(const config::YawscanConfig& c) {
   config::YawscanConfig only;
   only.threads = c.threads;
   only.memory = c.memory;
+  only.lms = c.lms;
   only.log.rt_ring_capacity = c.log.rt_ring_capacity;
   return config::to_yaml(only);
 }
@@ -96,10 +97,18 @@ void Daemon::start_pipeline() {
   std::size_t refused = 0, started = 0;
   std::string sched_error, affinity_error;
   const auto stack = static_cast<std::size_t>(config_.memory.prefault_stack_kib) * 1024;
+  std::unique_ptr<LmsLink> lms;
+  if (config_.lms.enabled) lms = std::make_unique<LmsLink>(config_.lms);
   for (const auto& [name, spec] : thread_list(config_.threads)) {
     if (!spec->enabled) continue;
-    auto t = std::make_unique<RtThread>(
-        name, *spec, static_cast<std::size_t>(config_.log.rt_ring_capacity), stack);
+    RtThread::Step step;
+    if (name == "lms_rx" && lms) {
+      LmsLink* link = lms.get();
+      step = [link](core::MonoTime now, RtLog& log) { link->rx_step(now, log); };
+    }
+    auto t = std::make_unique<RtThread>(name, *spec,
+                                        static_cast<std::size_t>(config_.log.rt_ring_capacity),
+                                        stack, std::move(step));
     drain_.add(name, &t->log());
     const ThreadSetupResult r = t->start();
     ++started;
@@ -121,17 +130,25 @@ void Daemon::start_pipeline() {
     affinity_warned_ = true;
   }
   spdlog::info("pipeline: {} threads started", started);
+  if (lms) {
+    lms->start();
+    spdlog::info("lms: {} at {} baud", config_.lms.device, config_.lms.baud);
+  }
   std::lock_guard lock(state_mutex_);
   threads_ = std::move(threads);
+  lms_ = std::move(lms);
   monitor_.reset();
 }
 
 bool Daemon::stop_pipeline(std::chrono::milliseconds timeout) {
   std::vector<std::unique_ptr<RtThread>> threads;
+  std::unique_ptr<LmsLink> lms;
   {
     std::lock_guard lock(state_mutex_);
     threads.swap(threads_);
+    lms.swap(lms_);
   }
+  if (lms) lms->stop();  // takes the port from lms_rx, stops the stream, unit back to 9600
   for (auto& t : threads) t->request_stop();
   const core::MonoTime deadline = mono_now() + timeout;
   bool all = true;
@@ -145,6 +162,7 @@ bool Daemon::stop_pipeline(std::chrono::milliseconds timeout) {
       (void)t.release();  // detached and still running: it must keep its object
     }
   }
+  if (!all) (void)lms.release();  // a detached lms_rx may still call into it
   return all;
 }
 
@@ -328,6 +346,18 @@ nlohmann::json Daemon::status_json() {
                      {"popped", log.popped},
                      {"full_policy", "drop-newest"}});
   }
+  nlohmann::json devices = nlohmann::json::object();
+  if (lms_) {
+    devices["lms"] = lms_->status();
+    const RingCounters rc = lms_->ring().counters();
+    rings.push_back({{"name", "lms_rx.scans"},
+                     {"capacity", rc.capacity},
+                     {"size", rc.size},
+                     {"pushed", rc.pushed},
+                     {"dropped", rc.dropped},
+                     {"popped", rc.popped},
+                     {"full_policy", "drop-newest"}});
+  }
   nlohmann::json watchdog = {{"enabled", notifier_.watchdog_interval().has_value()},
                              {"sent", notifier_.watchdog_sent()},
                              {"stalled", stalled_}};
@@ -352,6 +382,7 @@ nlohmann::json Daemon::status_json() {
         {"heap_prefaulted_mib", memory_.heap_prefaulted_bytes >> 20}}},
       {"watchdog", watchdog},
       {"threads", threads},
+      {"devices", devices},
       {"rings", rings},
       {"log", {{"dropped", log_dropped}}},
   };

@@ -89,7 +89,9 @@ core::Expected<SerialPort> SerialPort::open(const std::string& path, std::uint32
   t.c_cflag &= ~static_cast<tcflag_t>(CSTOPB | CRTSCTS | PARENB);
   t.c_cflag |= CLOCAL | CREAD;
   t.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);
-  t.c_cc[VMIN] = 0;
+  // VMIN 1 with O_NONBLOCK: no data is EAGAIN, and a read of 0 bytes means the line hung up
+  // (with VMIN 0 the two would look alike).
+  t.c_cc[VMIN] = 1;
   t.c_cc[VTIME] = 0;
   if (::tcsetattr(fd.get(), TCSANOW, &t) != 0) return io_error("cannot configure", path);
   SerialPort port(std::move(fd), path);

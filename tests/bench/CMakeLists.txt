@@ -4,5 +4,5 @@ target_link_libraries(rt_bench PRIVATE yawscan_daemon benchmark::benchmark)
 yawscan_target_options(rt_bench)
 
 add_executable(lms_bench lms_bench.cpp)
-target_link_libraries(lms_bench PRIVATE yawscan_drivers benchmark::benchmark)
+target_link_libraries(lms_bench PRIVATE yawscan_daemon yawscan_drivers benchmark::benchmark)
 yawscan_target_options(lms_bench)

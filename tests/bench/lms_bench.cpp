@@ -4,8 +4,10 @@
 
 #include <vector>
 
+#include "yawscan/daemon/lms_link.hpp"
 #include "yawscan/drivers/lms/lms_framer.hpp"
 #include "yawscan/drivers/lms/lms_messages.hpp"
+#include "yawscan/drivers/lms/lms_timestamps.hpp"
 
 namespace yawscan::drivers::lms {
 namespace {
@@ -63,6 +65,33 @@ void BM_DecodeScan(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 361);
 }
 BENCHMARK(BM_DecodeScan);
+
+// What lms_rx does between reading a telegram's last byte and the ring holding the scan:
+// framing, B0 decoding, timestamping and the push of a 361-value LmsLine.
+void BM_TelegramToRing(benchmark::State& state) {
+  const Bytes t = scan_telegram(361);
+  Framer framer;
+  LmsTimestamper stamper;
+  Scan scan;
+  daemon::LmsLine line;
+  daemon::SpscRing<daemon::LmsLine> ring(4);
+  daemon::LmsLine out;
+  std::int64_t now = 1'000'000'000;
+  for (auto _ : state) {
+    now += 26'666'667;
+    framer.feed(t, [&](Framer::Event, const Frame& f) {
+      if (!decode_scan(f, scan)) return;
+      line.timing = stamper.stamp(core::mono_from_ns(now), f.raw.size(), 500000, scan.count,
+                                  Variant{180, 50});
+      line.count = scan.count;
+      std::copy_n(scan.raw.begin(), scan.count.values, line.raw.begin());
+      ring.try_push(line);
+    });
+    ring.try_pop(out);
+  }
+  benchmark::DoNotOptimize(out);
+}
+BENCHMARK(BM_TelegramToRing);
 
 }  // namespace
 }  // namespace yawscan::drivers::lms

@@ -2,7 +2,7 @@
 yawscan_test(daemon_hil_tests
   SOURCES process.cpp daemon_process_test.cpp
   LIBS nlohmann_json::nlohmann_json LABEL hil)
-add_dependencies(daemon_hil_tests yawscand yawscanctl)
+add_dependencies(daemon_hil_tests yawscand yawscanctl yawscan-sim-lms)
 
 yawscan_test(lms_hil_tests
   SOURCES process.cpp lms_pty_test.cpp

@@ -44,8 +44,10 @@ class DaemonProcess : public ::testing::Test {
   }
 
   // A test config: low FIFO priorities (the machine is shared), this test's socket.
-  void write_config(const std::string& can_rx = "{priority: 12}") {
+  void write_config(const std::string& can_rx = "{priority: 12}", const std::string& lms = "") {
     std::ofstream(config_) << "daemon:\n  control_socket: " << socket_ << "\n"
+                           << "lms: {device: " << (lms.empty() ? (dir_ / "no-lms").string() : lms)
+                           << ", reconnect_ms: 100, baud: 38400}\n"
                            << "supervisor: {check_period_ms: 20, stall_timeout_ms: 2000}\n"
                            << "memory: {prefault_heap_mib: 4}\n"
                            << "threads:\n"
@@ -95,7 +97,10 @@ TEST_F(DaemonProcess, StartsAnswersStatusAndStopsOnSigterm) {
   std::vector<std::string> names;
   for (const auto& t : s["threads"]) names.push_back(t["name"]);
   EXPECT_THAT(names, ::testing::ElementsAre("lms_rx", "can_rx", "gpio_rx", "assembler"));
-  EXPECT_EQ(s["rings"].size(), 4u);
+  EXPECT_EQ(s["rings"].size(), 5u);  // four log rings and the LMS scan ring
+  // No scanner at the configured path: the daemon runs on and says why.
+  EXPECT_EQ(s["devices"]["lms"]["state"], "connecting");
+  EXPECT_THAT(s["devices"]["lms"]["error"].get<std::string>(), HasSubstr("no-lms"));
   EXPECT_EQ(s["config"]["generation"], 1);
 
   // Heartbeats advance: the threads really run.
@@ -186,6 +191,58 @@ TEST_F(DaemonProcess, ASecondDaemonOnTheSameSocketRefusesToStart) {
   std::ifstream in(dir_ / "second.log");
   EXPECT_THAT(std::string(std::istreambuf_iterator<char>(in), {}), HasSubstr("already answers"));
   EXPECT_TRUE(status().value("ok", false)) << "the first daemon must be unharmed";
+}
+
+// The daemon with a simulated LMS 291 (yawscan-sim-lms as its own process on a pty): it finds the
+// unit, switches to 38400, streams; when the simulator vanishes it notices, and when a new one
+// appears at the same path it is back to streaming quickly.
+TEST_F(DaemonProcess, StreamsFromTheSimulatedLmsAndRecoversFromUnplugAndReplug) {
+  const std::string link = (dir_ / "lms291").string();
+  const std::string sim = kBin + "/tools/sim/yawscan-sim-lms";
+  auto start_sim = [&] {
+    auto p = std::make_unique<Process>(std::vector<std::string>{sim, "--link", link},
+                                       std::map<std::string, std::string>{},
+                                       (dir_ / "sim.log").string());
+    EXPECT_TRUE(eventually([&] { return fs::exists(link); }, kPatience));
+    return p;
+  };
+  auto sim1 = start_sim();
+  write_config("{priority: 12}", link);
+  start();
+  auto lms = [&] { return status()["devices"]["lms"]; };
+  ASSERT_TRUE(eventually([&] { return lms()["state"] == "streaming"; }, kPatience))
+      << lms().dump() << log();
+  ASSERT_TRUE(eventually([&] { return lms()["scans"].get<int>() >= 5; }, kPatience))
+      << lms().dump();
+  const auto l = lms();
+  EXPECT_EQ(l["unit"]["type"], "LMS291;S05");
+  EXPECT_EQ(l["unit"]["baud"], 38400);
+  EXPECT_EQ(l["unit"]["variant"], "180x1");
+  EXPECT_EQ(l["unit"]["units"], "mm");
+  EXPECT_EQ(l["checksum_errors"], 0);
+
+  // Unplug: the pty vanishes.
+  sim1->signal(SIGTERM);
+  ASSERT_TRUE(sim1->wait_exit(kPatience).has_value());
+  fs::remove(link);
+  ASSERT_TRUE(eventually([&] { return lms()["state"] != "streaming"; }, kPatience)) << lms().dump();
+  // Replug: a new unit (at power-up: 9600, cm) at the same path.
+  const auto before = lms()["scans"].get<int>();
+  auto sim2 = start_sim();
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(eventually(
+      [&] { return lms()["state"] == "streaming" && lms()["scans"].get<int>() > before; },
+      kPatience))
+      << lms().dump() << log();
+  const auto back_ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
+  std::printf("replug to streaming: %lld ms\n", static_cast<long long>(back_ms.count()));
+  EXPECT_EQ(lms()["reconnects"], 1);
+
+  daemon_->signal(SIGTERM);
+  const auto code = daemon_->wait_exit(kPatience);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0) << log();
 }
 
 TEST(DaemonCommandLine, CheckValidatesAndNamesLineAndKey) {

@@ -36,6 +36,24 @@ void print_human(const nlohmann::json& s) {
   } else {
     std::printf("watchdog: not requested by systemd\n");
   }
+  if (s.contains("devices") && s["devices"].contains("lms")) {
+    const auto& l = s["devices"]["lms"];
+    const auto& u = l["unit"];
+    std::printf("lms: %s %s", l.value("state", "?").c_str(), l.value("device", "?").c_str());
+    if (l.value("state", "") == "streaming" && u.is_object()) {
+      std::printf(" (%s, %d baud, %s %s)", u.value("type", "?").c_str(), u.value("baud", 0),
+                  u.value("variant", "?").c_str(), u.value("units", "?").c_str());
+    }
+    std::printf(
+        "\n     scans %llu, checksum errors %llu, resyncs %llu, stalls %llu, reconnects %llu\n",
+        static_cast<unsigned long long>(l.value("scans", 0ULL)),
+        static_cast<unsigned long long>(l.value("checksum_errors", 0ULL)),
+        static_cast<unsigned long long>(l.value("resyncs", 0ULL)),
+        static_cast<unsigned long long>(l.value("stalls", 0ULL)),
+        static_cast<unsigned long long>(l.value("reconnects", 0ULL)));
+    if (!l.value("error", "").empty())
+      std::printf("     last error: %s\n", l.value("error", "").c_str());
+  }
   std::printf("\n%-10s %-6s %4s %-6s %9s %10s %8s %8s %17s %s\n", "thread", "policy", "prio",
               "cpus", "period", "cycles", "overruns", "missed", "latency avg/max", "state");
   for (const auto& t : s["threads"]) {

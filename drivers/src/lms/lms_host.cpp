@@ -1,6 +1,7 @@
 // LmsHost (see header).
 #include "yawscan/drivers/lms/lms_host.hpp"
 
+#include <algorithm>
 #include <thread>
 
 namespace yawscan::drivers::lms {
@@ -17,7 +18,8 @@ core::Expected<bool> LmsHost::read_frames(milliseconds timeout,
   while (!done) {
     const auto left = std::chrono::duration_cast<milliseconds>(deadline - Clock::now());
     if (left.count() <= 0) return false;
-    auto n = port_.read_some(buf, left);
+    if (cancelled()) return core::make_error(ErrorCode::kUnavailable, "cancelled");
+    auto n = port_.read_some(buf, std::min(left, milliseconds(100)));
     if (!n) return tl::unexpected(n.error());
     framer_.feed(std::span<const std::uint8_t>(buf, *n), [&](Framer::Event e, const Frame& f) {
       if (!done && e == Framer::Event::kTelegram) done = on_frame(f);
@@ -41,7 +43,8 @@ core::Expected<Bytes> LmsHost::transact(const Bytes& request, std::uint8_t reply
     while (reply.empty() && !refused && !nak) {
       const auto left = std::chrono::duration_cast<milliseconds>(deadline - Clock::now());
       if (left.count() <= 0) break;
-      auto n = port_.read_some(buf, left);
+      if (cancelled()) return core::make_error(ErrorCode::kUnavailable, "cancelled");
+      auto n = port_.read_some(buf, std::min(left, milliseconds(100)));
       if (!n) return tl::unexpected(n.error());
       framer_.feed(std::span<const std::uint8_t>(buf, *n), [&](Framer::Event e, const Frame& f) {
         if (!reply.empty() || refused || nak) return;
@@ -88,6 +91,7 @@ core::Expected<Baud> LmsHost::find_unit(std::span<const Baud> order) {
   };
   if (probe()) return static_cast<Baud>(port_.baud());
   for (const Baud b : order) {
+    if (cancelled()) return core::make_error(ErrorCode::kUnavailable, "cancelled");
     if (static_cast<std::uint32_t>(b) == port_.baud()) continue;
     if (auto ok = switch_port(b); !ok) continue;  // the adapter cannot do this baud
     if (probe()) return b;

@@ -51,7 +51,8 @@ TEST(ConfigLoader, UnknownSectionListsTheKnownOnes) {
   ASSERT_EQ(d.size(), 1u);
   EXPECT_EQ(d[0].line, 1);
   EXPECT_EQ(d[0].key_path, "lidar");
-  EXPECT_THAT(d[0].reason, HasSubstr("expected one of: daemon, log, memory, supervisor, threads"));
+  EXPECT_THAT(d[0].reason,
+              HasSubstr("expected one of: daemon, log, memory, supervisor, threads, lms"));
 }
 
 TEST(ConfigLoader, WrongTypeNamesKeyAndValue) {

@@ -34,6 +34,20 @@ struct Range {
   }
 };
 
+// One of a fixed set of values.
+template <class T>
+struct OneOf {
+  std::vector<T> values;
+  Reason operator()(const T& v) const {
+    std::string list;
+    for (const T& x : values) {
+      if (x == v) return std::nullopt;
+      list += (list.empty() ? "" : ", ") + std::to_string(x);
+    }
+    return std::to_string(v) + " is not one of " + list;
+  }
+};
+
 // A string that must not be empty.
 struct NonEmpty {
   Reason operator()(const std::string& s) const {

@@ -124,12 +124,56 @@ struct ThreadsConfig {
   }
 };
 
+enum class LmsVariant { k180x1, k180x05, k100x1, k100x05, k100x025 };
+inline constexpr EnumNames<LmsVariant, 5> kLmsVariantNames{{{"180x1", LmsVariant::k180x1},
+                                                            {"180x0.5", LmsVariant::k180x05},
+                                                            {"100x1", LmsVariant::k100x1},
+                                                            {"100x0.5", LmsVariant::k100x05},
+                                                            {"100x0.25", LmsVariant::k100x025}}};
+constexpr const auto& enum_names(LmsVariant) { return kLmsVariantNames; }
+
+enum class LmsUnits { kMm, kCm };
+inline constexpr EnumNames<LmsUnits, 2> kLmsUnitsNames{
+    {{"mm", LmsUnits::kMm}, {"cm", LmsUnits::kCm}}};
+constexpr const auto& enum_names(LmsUnits) { return kLmsUnitsNames; }
+
+// The SICK LMS 291 on its serial port (docs/config.md "lms").
+struct LmsConfig {
+  bool enabled = true;
+  std::string device = "/dev/lms291";
+  int baud = 500000;  // streaming baud; the unit is found at any baud first
+  LmsVariant variant = LmsVariant::k180x1;
+  LmsUnits units = LmsUnits::kMm;
+  int measuring_mode = 0;  // configuration byte 5: value layout (docs/protocols.md)
+  int internal_delay_us = 6667;
+  int stall_periods = 3;
+  int reconnect_ms = 1000;
+  int ring_capacity = 64;  // scans buffered for the assembler
+  bool any_status_family = false;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled);
+    v.field("device", device, AbsolutePath{});
+    v.field("baud", baud, OneOf<int>{{9600, 19200, 38400, 500000}});
+    v.field("variant", variant);
+    v.field("units", units);
+    v.field("measuring_mode", measuring_mode, OneOf<int>{{0, 1, 2, 3, 4, 5, 6, 15}});
+    v.field("internal_delay_us", internal_delay_us, Range<int>{0, 100000});
+    v.field("stall_periods", stall_periods, Range<int>{2, 100});
+    v.field("reconnect_ms", reconnect_ms, Range<int>{50, 60000});
+    v.field("ring_capacity", ring_capacity, Range<int>{4, 4096});
+    v.field("any_status_family", any_status_family);
+  }
+};
+
 struct YawscanConfig {
   DaemonConfig daemon;
   LogConfig log;
   MemoryConfig memory;
   SupervisorConfig supervisor;
   ThreadsConfig threads;
+  LmsConfig lms;
 
   template <class V>
   void visit(V& v) {
@@ -138,6 +182,7 @@ struct YawscanConfig {
     v.field("memory", memory);
     v.field("supervisor", supervisor);
     v.field("threads", threads);
+    v.field("lms", lms);
   }
 };
 

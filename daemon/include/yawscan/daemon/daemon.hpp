@@ -13,6 +13,7 @@
 #include "yawscan/config/sections.hpp"
 #include "yawscan/daemon/control_server.hpp"
 #include "yawscan/daemon/heartbeat_monitor.hpp"
+#include "yawscan/daemon/lms_link.hpp"
 #include "yawscan/daemon/notifier.hpp"
 #include "yawscan/daemon/rt/log_drain.hpp"
 #include "yawscan/daemon/rt/rt_thread.hpp"
@@ -48,6 +49,7 @@ class Daemon {
   config::YawscanConfig config_;
   std::mutex state_mutex_;  // config_, threads_, reload_, stalled_ vs. the control thread
   std::vector<std::unique_ptr<RtThread>> threads_;
+  std::unique_ptr<LmsLink> lms_;  // the scanner; its rx_step runs on lms_rx
   LogDrain drain_;
   std::unique_ptr<ControlServer> control_;
   Notifier notifier_;

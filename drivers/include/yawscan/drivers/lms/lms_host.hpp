@@ -5,6 +5,7 @@
 // Not for a hard-timed thread: it blocks on the port with timeouts.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <optional>
@@ -62,14 +63,21 @@ class LmsHost {
   core::Expected<bool> read_frames(std::chrono::milliseconds timeout,
                                    const std::function<bool(const Frame&)>& on_frame);
 
+  // While *keep_going is true the host works; once it turns false every wait ends early with
+  // kUnavailable ("cancelled"), so an owner can stop promptly.
+  void set_cancel(const std::atomic<bool>* keep_going) { keep_going_ = keep_going; }
+
   SerialPort& port() { return port_; }
   const FramerCounters& framer_counters() const { return framer_.counters(); }
 
  private:
   core::Expected<void> switch_port(Baud baud);
 
+  bool cancelled() const { return keep_going_ != nullptr && !keep_going_->load(); }
+
   SerialPort port_;
   HostTimeouts timeouts_;
+  const std::atomic<bool>* keep_going_ = nullptr;
   Framer framer_{FrameSource::kDevice};
 };
 
