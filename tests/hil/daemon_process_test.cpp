@@ -245,6 +245,37 @@ TEST_F(DaemonProcess, StreamsFromTheSimulatedLmsAndRecoversFromUnplugAndReplug) 
   EXPECT_EQ(*code, 0) << log();
 }
 
+// Everything the simulated line can do wrong at once: flipped and lost bytes, garbage bursts,
+// stalls of the scan stream and an unplug. The daemon counts each and keeps streaming.
+TEST_F(DaemonProcess, KeepsStreamingThroughInjectedFaults) {
+  const std::string link = (dir_ / "lms291").string();
+  Process sim({kBin + "/tools/sim/yawscan-sim-lms", "--link", link, "--seed", "3", "--flip",
+               "0.0005", "--drop", "0.0005", "--garbage-every", "0.5", "--stall-every", "3",
+               "--stall-for", "1", "--unplug-every", "6", "--unplug-for", "0.5"},
+              {}, (dir_ / "sim.log").string());
+  ASSERT_TRUE(eventually([&] { return fs::exists(link); }, kPatience));
+  write_config("{priority: 12}", link);
+  start();
+  auto lms = [&] { return status()["devices"]["lms"]; };
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto l = lms();
+        return l["stalls"].get<int>() >= 1 && l["reconnects"].get<int>() >= 1 &&
+               l["checksum_errors"].get<int>() + l["resyncs"].get<int>() > 0;
+      },
+      std::chrono::seconds(60)))
+      << lms().dump() << log();
+  // And it streams again after all of them.
+  const int before = lms()["scans"].get<int>();
+  EXPECT_TRUE(eventually([&] { return lms()["scans"].get<int>() >= before + 5; }, kPatience))
+      << lms().dump();
+  std::printf("faults: %s\n", lms().dump().c_str());
+  daemon_->signal(SIGTERM);
+  const auto code = daemon_->wait_exit(kPatience);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0) << log();
+}
+
 TEST(DaemonCommandLine, CheckValidatesAndNamesLineAndKey) {
   const fs::path dir = fs::temp_directory_path() / ("yawscand_check_" + std::to_string(::getpid()));
   fs::create_directories(dir);

@@ -236,3 +236,58 @@ TEST_F(LmsDeviceTest, ResetConfirmsAndRestartsAt9600) {
 
 }  // namespace
 }  // namespace yawscan::sim
+
+namespace yawscan::sim {
+namespace {
+
+using namespace drivers::lms;
+
+TEST(LmsDeviceFaults, DazzleAndNoReturnReplaceRanges) {
+  FixedRoom room;
+  LmsDevice device{LmsDeviceConfig{}, room};
+  LmsFaults f;
+  f.dazzle_fraction = 0.3;
+  f.no_return_fraction = 0.2;
+  f.seed = 5;
+  device.set_faults(f);
+  std::vector<LmsDevice::Output> out;
+  device.receive(request_scan(), 1.0, out);
+  const ScanRecord& rec = device.recent_scans().back();
+  int dazzled = 0, no_return = 0;
+  for (const std::uint16_t w : rec.raw) {
+    const Value v = decode_value(w, MeasuringMode::k8mFieldsDazzle);
+    dazzled += v.invalid == Invalid::kDazzled ? 1 : 0;
+    no_return += v.invalid == Invalid::kNoReturn ? 1 : 0;
+  }
+  // 361 values: about 108 dazzled and 72 without return (binomial, fixed seed).
+  EXPECT_GT(dazzled, 80);
+  EXPECT_LT(dazzled, 140);
+  EXPECT_GT(no_return, 45);
+  EXPECT_LT(no_return, 100);
+  for (std::size_t i = 0; i < rec.raw.size(); ++i) {
+    EXPECT_EQ(decode_value(rec.raw[i], MeasuringMode::k8mFieldsDazzle).valid(),
+              rec.ranges_m[i].has_value());
+  }
+}
+
+TEST(LmsDeviceFaults, StallWithholdsScansForItsWindow) {
+  FixedRoom room;
+  LmsDevice device{LmsDeviceConfig{}, room};
+  LmsFaults f;
+  f.stall_every_s = 1.0;
+  f.stall_for_s = 0.25;
+  device.set_faults(f);
+  std::vector<LmsDevice::Output> out;
+  device.receive(request_variant({180, 100}), 0.0, out);
+  device.receive(request_operating_mode(OperatingMode::kContinuous), 0.0, out);
+  int sent = 0;
+  for (int i = 1; i <= 300; ++i) {  // four seconds of revolutions, idle line
+    if (device.scan_due(i / 75.0 + 1e-6, 0.0)) ++sent;
+  }
+  // A quarter of every second is withheld.
+  EXPECT_NEAR(static_cast<double>(device.scans_stalled()), 75.0, 6.0);
+  EXPECT_NEAR(static_cast<double>(sent), 225.0, 6.0);
+}
+
+}  // namespace
+}  // namespace yawscan::sim

@@ -32,6 +32,11 @@ LmsDevice::LmsDevice(LmsDeviceConfig config, const LmsScene& scene)
   config_block_.bytes[32] = 2;
 }
 
+void LmsDevice::set_faults(const LmsFaults& faults) {
+  faults_ = faults;
+  rng_.seed(faults.seed);
+}
+
 void LmsDevice::power_on(std::vector<Output>& out) {
   framer_.reset();
   restart(out);
@@ -216,6 +221,12 @@ std::optional<Bytes> LmsDevice::scan_due(double now_s, double line_free_s) {
   const auto missed = static_cast<std::uint64_t>(std::llround((completed - *due) / span));
   scans_dropped_ += missed;
   next_scan_s_ = completed + span;
+  if (!epoch_s_) epoch_s_ = completed;
+  if (faults_.stall_every_s > 0 && std::fmod(completed - *epoch_s_, faults_.stall_every_s) >=
+                                       faults_.stall_every_s - faults_.stall_for_s) {
+    ++scans_stalled_;  // a stall fault: the unit keeps answering commands but sends no scans
+    return std::nullopt;
+  }
   if (line_free_s > completed + 1e-9) {  // the line was busy when it completed: dropped
     ++scans_dropped_;
     return std::nullopt;
@@ -264,7 +275,12 @@ Bytes LmsDevice::build_scan(double start_s, bool partial, std::uint8_t partial_i
     const double t = start_s + rev * period + (angles[i] / 360.0) * period;
     const auto r = scene_.range(t, angles[i], config_.max_range_m);
     Value v;
-    if (!r) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const double roll =
+        (faults_.dazzle_fraction > 0 || faults_.no_return_fraction > 0) ? u(rng_) : 1.0;
+    if (roll < faults_.dazzle_fraction) {
+      v.invalid = Invalid::kDazzled;
+    } else if (roll < faults_.dazzle_fraction + faults_.no_return_fraction || !r) {
       v.invalid = Invalid::kNoReturn;
     } else if (*r > encodable) {
       v.invalid = Invalid::kBeyondMax;

@@ -33,39 +33,56 @@ double byte_seconds(lms::Baud b) {
 
 }  // namespace
 
-LmsPty::LmsPty(LmsDeviceConfig config, const LmsScene& scene) : device_(std::move(config), scene) {}
+LmsPty::LmsPty(LmsDeviceConfig config, const LmsScene& scene, LmsFaults faults)
+    : device_(std::move(config), scene), faults_(faults), rng_(faults.seed) {
+  device_.set_faults(faults);
+}
 
 core::Expected<std::unique_ptr<LmsPty>> LmsPty::open(LmsDeviceConfig config, const LmsScene& scene,
-                                                     std::string link_path) {
-  std::unique_ptr<LmsPty> p(new LmsPty(std::move(config), scene));
-  p->master_.reset(::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC));
-  if (!p->master_.valid() || ::grantpt(p->master_.get()) != 0 ||
-      ::unlockpt(p->master_.get()) != 0) {
+                                                     std::string link_path, LmsFaults faults) {
+  std::unique_ptr<LmsPty> p(new LmsPty(std::move(config), scene, faults));
+  p->link_path_ = std::move(link_path);
+  if (auto ok = p->create_pty(); !ok) return tl::unexpected(ok.error());
+  return p;
+}
+
+core::Expected<void> LmsPty::create_pty() {
+  drivers::UniqueFd master(::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC));
+  if (!master.valid() || ::grantpt(master.get()) != 0 || ::unlockpt(master.get()) != 0) {
     return core::make_error(ErrorCode::kIo,
                             std::string("cannot create a pty: ") + std::strerror(errno));
   }
   char name[128];
-  if (::ptsname_r(p->master_.get(), name, sizeof name) != 0) {
+  if (::ptsname_r(master.get(), name, sizeof name) != 0)
     return core::make_error(ErrorCode::kIo, "ptsname failed");
-  }
-  p->slave_path_ = name;
-  p->slave_keepalive_.reset(::open(name, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC));
+  drivers::UniqueFd keepalive(::open(name, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC));
   // Raw from the start (the pair shares one termios), at the power-on speed.
   termios t{};
-  ::tcgetattr(p->master_.get(), &t);
+  ::tcgetattr(master.get(), &t);
   ::cfmakeraw(&t);
   ::cfsetspeed(&t, B9600);
-  ::tcsetattr(p->master_.get(), TCSANOW, &t);
-  if (!link_path.empty()) {
-    const std::string tmp = link_path + ".new";
+  ::tcsetattr(master.get(), TCSANOW, &t);
+  if (!link_path_.empty()) {
+    const std::string tmp = link_path_ + ".new";
     ::unlink(tmp.c_str());
-    if (::symlink(name, tmp.c_str()) != 0 || ::rename(tmp.c_str(), link_path.c_str()) != 0) {
+    if (::symlink(name, tmp.c_str()) != 0 || ::rename(tmp.c_str(), link_path_.c_str()) != 0) {
       return core::make_error(ErrorCode::kIo,
-                              drivers::errno_message("cannot link", link_path, errno));
+                              drivers::errno_message("cannot link", link_path_, errno));
     }
-    p->link_path_ = std::move(link_path);
   }
-  return p;
+  std::lock_guard lock(mutex_);
+  master_ = std::move(master);
+  slave_keepalive_ = std::move(keepalive);
+  slave_path_ = name;
+  return {};
+}
+
+void LmsPty::unplug() {
+  if (!link_path_.empty()) ::unlink(link_path_.c_str());
+  std::lock_guard lock(mutex_);
+  master_.reset();  // the host's next read fails with EIO, as after a real unplug
+  slave_keepalive_.reset();
+  ++counters_.unplugs;
 }
 
 LmsPty::~LmsPty() {
@@ -87,6 +104,7 @@ LmsPty::Counters LmsPty::counters() const {
   Counters c = counters_;
   c.scans_sent = device_.scans_sent();
   c.scans_dropped = device_.scans_dropped();
+  c.scans_stalled = device_.scans_stalled();
   return c;
 }
 
@@ -110,6 +128,8 @@ void LmsPty::run() {
   std::vector<LmsDevice::Output> out;
   lms::Baud wire = lms::Baud::k9600;  // the speed bytes are on the wire at (lags a baud change)
   double next_byte_s = now_s();       // when the line is free for the next byte
+  double next_garbage_s = now_s() + faults_.garbage_every_s;
+  double next_unplug_s = now_s() + faults_.unplug_every_s;
   {
     std::lock_guard lock(mutex_);
     device_.power_on(out);
@@ -135,7 +155,31 @@ void LmsPty::run() {
       if (next_byte_s < now - byte_seconds(wire)) next_byte_s = now;
       const auto due = static_cast<std::size_t>((now - next_byte_s) / byte_seconds(wire)) + 1;
       const std::size_t n = std::min(due, p.bytes.size() - p.sent);
-      const ssize_t w = ::write(master_.get(), p.bytes.data() + p.sent, n);
+      ssize_t w = 0;
+      if (faults_.any_wire_fault()) {
+        // The line damages bytes in flight: flips and losses.
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        std::uint8_t damaged[4096];
+        std::size_t m = 0;
+        const std::size_t take = std::min(n, sizeof damaged);
+        std::lock_guard lock(mutex_);
+        for (std::size_t i = 0; i < take; ++i) {
+          std::uint8_t b = p.bytes[p.sent + i];
+          if (faults_.drop_probability > 0 && u(rng_) < faults_.drop_probability) {
+            ++counters_.bytes_dropped;
+            continue;
+          }
+          if (faults_.flip_probability > 0 && u(rng_) < faults_.flip_probability) {
+            b = static_cast<std::uint8_t>(b ^ (1u << (rng_() % 8)));
+            ++counters_.bytes_flipped;
+          }
+          damaged[m++] = b;
+        }
+        const ssize_t wrote = m == 0 ? 0 : ::write(master_.get(), damaged, m);
+        w = wrote < 0 ? -1 : static_cast<ssize_t>(take);  // lost bytes took their time too
+      } else {
+        w = ::write(master_.get(), p.bytes.data() + p.sent, n);
+      }
       if (w <= 0) break;  // the pty buffer is full: the host is not reading
       p.sent += static_cast<std::size_t>(w);
       next_byte_s += static_cast<double>(w) * byte_seconds(wire);
@@ -145,6 +189,34 @@ void LmsPty::run() {
     if (!queue.empty() && queue.front().sent == queue.front().bytes.size()) {
       if (queue.front().switch_after) wire = *queue.front().switch_after;
       queue.pop_front();
+    }
+    // Garbage bursts, between telegrams.
+    if (faults_.garbage_every_s > 0 && now >= next_garbage_s) {
+      if (queue.empty() || queue.front().sent == 0) {
+        std::lock_guard lock(mutex_);
+        lms::Bytes junk(1 + rng_() % 32);
+        for (auto& b : junk) b = static_cast<std::uint8_t>(rng_());
+        queue.push_front(Pending{std::move(junk), 0, std::nullopt});
+        ++counters_.garbage_bursts;
+        next_garbage_s = now + faults_.garbage_every_s;
+      }
+    }
+    // Unplug: the pty vanishes; after a while a new one appears and the unit powers up again.
+    if (faults_.unplug_every_s > 0 && now >= next_unplug_s) {
+      unplug();
+      const double back = now + faults_.unplug_for_s;
+      while (running_.load(std::memory_order_acquire) && now_s() < back) ::usleep(10'000);
+      if (!create_pty()) return;
+      queue.clear();
+      {
+        std::lock_guard lock(mutex_);
+        device_.power_on(out);
+        wire = device_.baud();
+      }
+      enqueue();
+      next_byte_s = now_s();
+      next_unplug_s = now_s() + faults_.unplug_every_s;
+      continue;
     }
     // A scan that is due goes behind whatever is queued; the device drops it if the line was
     // still busy when the scan completed (a real LMS does not queue scans).

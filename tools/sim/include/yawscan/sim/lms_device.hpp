@@ -9,11 +9,13 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "yawscan/drivers/lms/lms_framer.hpp"
 #include "yawscan/drivers/lms/lms_messages.hpp"
+#include "yawscan/sim/lms_faults.hpp"
 #include "yawscan/sim/lms_scene.hpp"
 
 namespace yawscan::sim {
@@ -53,6 +55,8 @@ class LmsDevice {
   };
 
   LmsDevice(LmsDeviceConfig config, const LmsScene& scene);
+  // Value faults (dazzle, no return) and scan-stream stalls; wire faults are the runner's.
+  void set_faults(const LmsFaults& faults);
 
   // Power-on: defaults, the device's power-on baud, and the optional 90h text.
   void power_on(std::vector<Output>& out);
@@ -72,6 +76,7 @@ class LmsDevice {
   const std::deque<ScanRecord>& recent_scans() const { return scans_; }
   std::uint64_t scans_sent() const { return scans_sent_; }
   std::uint64_t scans_dropped() const { return scans_dropped_; }
+  std::uint64_t scans_stalled() const { return scans_stalled_; }  // withheld by a stall fault
   const lms::FramerCounters& framer_counters() const { return framer_.counters(); }
 
  private:
@@ -98,6 +103,10 @@ class LmsDevice {
   std::deque<ScanRecord> scans_;
   std::uint64_t scans_sent_ = 0;
   std::uint64_t scans_dropped_ = 0;
+  std::uint64_t scans_stalled_ = 0;
+  LmsFaults faults_;
+  std::mt19937 rng_{1};
+  std::optional<double> epoch_s_;  // first scan time seen: stall windows count from here
 };
 
 }  // namespace yawscan::sim

@@ -8,6 +8,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <random>
 #include <string>
 #include <thread>
 
@@ -25,16 +26,25 @@ class LmsPty {
     std::uint64_t bytes_out = 0;
     std::uint64_t scans_sent = 0;
     std::uint64_t scans_dropped = 0;
+    std::uint64_t scans_stalled = 0;  // withheld by the stall fault
+    std::uint64_t bytes_flipped = 0;
+    std::uint64_t bytes_dropped = 0;
+    std::uint64_t garbage_bursts = 0;
+    std::uint64_t unplugs = 0;
   };
 
   static core::Expected<std::unique_ptr<LmsPty>> open(LmsDeviceConfig config, const LmsScene& scene,
-                                                      std::string link_path = "");
+                                                      std::string link_path = "",
+                                                      LmsFaults faults = {});
   ~LmsPty();
 
   void start();  // powers the device on and starts the thread
   void stop();
 
-  const std::string& slave_path() const { return slave_path_; }
+  std::string slave_path() const {
+    std::lock_guard lock(mutex_);
+    return slave_path_;
+  }
   const std::string& path() const { return link_path_.empty() ? slave_path_ : link_path_; }
   Counters counters() const;
   // Copies of the last scans sent (newest last), for comparing with what a host decoded.
@@ -42,10 +52,14 @@ class LmsPty {
   lms::Baud baud() const;
 
  private:
-  LmsPty(LmsDeviceConfig config, const LmsScene& scene);
+  LmsPty(LmsDeviceConfig config, const LmsScene& scene, LmsFaults faults);
+  core::Expected<void> create_pty();  // a new pty pair (and link); the old one is gone
+  void unplug();                      // closes the pty and removes the link
   void run();
 
   LmsDevice device_;
+  LmsFaults faults_;
+  std::mt19937 rng_;
   drivers::UniqueFd master_;
   drivers::UniqueFd slave_keepalive_;  // so the master never sees EIO while no host is open
   std::string slave_path_;
