@@ -52,6 +52,16 @@ std::string daemon_fingerprint(const config::YawscanConfig& c) {
   return config::to_yaml(only);
 }
 
+nlohmann::json ring_json(const std::string& name, const RingCounters& c) {
+  return {{"name", name},
+          {"capacity", c.capacity},
+          {"size", c.size},
+          {"pushed", c.pushed},
+          {"dropped", c.dropped},
+          {"popped", c.popped},
+          {"full_policy", "drop-newest"}};
+}
+
 double seconds_since(core::MonoTime then, core::MonoTime now) {
   return core::to_seconds(now - then);
 }
@@ -338,25 +348,12 @@ nlohmann::json Daemon::status_json() {
           {"max", static_cast<double>(c.max_latency_ns.load(std::memory_order_relaxed)) / 1e3}}},
         {"stalled", std::find(stalled_.begin(), stalled_.end(), t->name()) != stalled_.end()},
     });
-    rings.push_back({{"name", t->name() + ".log"},
-                     {"capacity", log.capacity},
-                     {"size", log.size},
-                     {"pushed", log.pushed},
-                     {"dropped", log.dropped},
-                     {"popped", log.popped},
-                     {"full_policy", "drop-newest"}});
+    rings.push_back(ring_json(t->name() + ".log", log));
   }
   nlohmann::json devices = nlohmann::json::object();
   if (lms_) {
     devices["lms"] = lms_->status();
-    const RingCounters rc = lms_->ring().counters();
-    rings.push_back({{"name", "lms_rx.scans"},
-                     {"capacity", rc.capacity},
-                     {"size", rc.size},
-                     {"pushed", rc.pushed},
-                     {"dropped", rc.dropped},
-                     {"popped", rc.popped},
-                     {"full_policy", "drop-newest"}});
+    rings.push_back(ring_json("lms_rx.scans", lms_->ring().counters()));
   }
   nlohmann::json watchdog = {{"enabled", notifier_.watchdog_interval().has_value()},
                              {"sent", notifier_.watchdog_sent()},
