@@ -8,3 +8,7 @@ yawscan_test(lms_hil_tests
   SOURCES process.cpp lms_pty_test.cpp
   LIBS yawscan_sim yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
 add_dependencies(lms_hil_tests yawscanctl)
+
+yawscan_test(lms_host_drivers_tests
+  SOURCES lms_host_drivers_test.cpp
+  LIBS yawscan_sim yawscan_drivers LABEL hil)

@@ -184,10 +184,13 @@ void LmsDevice::handle(const Frame& f, double now_s, std::vector<Output>& out) {
       reply(out, kConfigReply, config_block_.bytes);
       return;
     case kWriteConfig: {
-      if (!installation_ || data.size() != 34) break;
+      if (!installation_) break;
+      // A block that is not 34 bytes (some drivers send 32) is answered "not accepted".
       ConfigBlock wanted;
-      std::copy(data.begin(), data.end(), wanted.bytes.begin());
-      const bool accepted = known_measuring_mode(wanted.measuring_mode()) && wanted.units() <= 1;
+      const bool whole = data.size() == wanted.bytes.size();
+      if (whole) std::copy(data.begin(), data.end(), wanted.bytes.begin());
+      const bool accepted =
+          whole && known_measuring_mode(wanted.measuring_mode()) && wanted.units() <= 1;
       if (accepted) {
         config_block_ = wanted;
         units_ = static_cast<Units>(wanted.units());

@@ -2,6 +2,8 @@
 // the baud, read type/status/configuration, set the variant and the measuring mode/units (only
 // when they differ), start and stop the continuous stream. Each command waits for the ACK and
 // for its reply (skipping streamed B0s), resends on NAK or silence, and treats 92h as a refusal.
+// The reply is what counts: a missing ACK byte (real units send it within 60 ms) is tolerated,
+// as sicktoolbox does, since while streaming it may queue behind a long B0.
 // Not for a hard-timed thread: it blocks on the port with timeouts.
 #pragma once
 
@@ -19,7 +21,6 @@
 namespace yawscan::drivers::lms {
 
 struct HostTimeouts {
-  std::chrono::milliseconds ack{60};              // real units ACK within 60 ms
   std::chrono::milliseconds reply{1000};          // ordinary replies
   std::chrono::milliseconds mode_change{3000};    // 20h operating-mode switches
   std::chrono::milliseconds config_write{15000};  // 77h: EEPROM write
