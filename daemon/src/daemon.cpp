@@ -7,8 +7,11 @@
 #include <unistd.h>
 
 #include <spdlog/spdlog.h>
+#include <atomic>
 #include <cerrno>
+#include <condition_variable>
 #include <cstring>
+#include <thread>
 
 #include "yawscan/config/loader.hpp"
 #include "yawscan/daemon/control_protocol.hpp"
@@ -150,7 +153,7 @@ void Daemon::start_pipeline() {
   monitor_.reset();
 }
 
-bool Daemon::stop_pipeline(std::chrono::milliseconds timeout) {
+bool Daemon::stop_pipeline(std::chrono::milliseconds timeout, std::atomic<const char*>* stage) {
   std::vector<std::unique_ptr<RtThread>> threads;
   std::unique_ptr<LmsLink> lms;
   {
@@ -158,7 +161,9 @@ bool Daemon::stop_pipeline(std::chrono::milliseconds timeout) {
     threads.swap(threads_);
     lms.swap(lms_);
   }
+  if (stage) *stage = "lms link";
   if (lms) lms->stop();  // takes the port from lms_rx, stops the stream, unit back to 9600
+  if (stage) *stage = "hard-timed threads";
   for (auto& t : threads) t->request_stop();
   const core::MonoTime deadline = mono_now() + timeout;
   bool all = true;
@@ -295,12 +300,38 @@ int Daemon::run() {
     supervise(mono_now());
   }
 
+  // A shutdown that hangs anyway (a driver call that does not return) must not keep the process:
+  // after twice the stop timeout (at least 2 s) it names the stage on stderr and exits 1.
+  std::atomic<const char*> stage{"notify"};
+  std::mutex done_mutex;
+  std::condition_variable done_cv;
+  bool done = false;
+  const auto grace = std::max(std::chrono::milliseconds(2000),
+                              2 * std::chrono::milliseconds(config_.daemon.stop_timeout_ms));
+  std::thread guard([&] {
+    std::unique_lock lock(done_mutex);
+    if (done_cv.wait_for(lock, grace, [&] { return done; })) return;
+    const std::string msg = std::string("yawscand: shutdown stuck in stage '") + stage.load() +
+                            "' for " + std::to_string(grace.count()) + " ms; exiting\n";
+    [[maybe_unused]] const ssize_t n = ::write(2, msg.data(), msg.size());
+    ::_exit(1);
+  });
   notifier_.stopping();
   const core::MonoTime stop_started = mono_now();
+  stage = "control socket";
   if (control_) control_->stop();
-  const bool clean = stop_pipeline(std::chrono::milliseconds(config_.daemon.stop_timeout_ms));
+  stage = "pipeline";
+  const bool clean =
+      stop_pipeline(std::chrono::milliseconds(config_.daemon.stop_timeout_ms), &stage);
+  stage = "log drain";
   drain_.stop();
   control_.reset();
+  {
+    std::lock_guard lock(done_mutex);
+    done = true;
+  }
+  done_cv.notify_all();
+  guard.join();
   spdlog::info("stopped in {:.0f} ms{}", 1000.0 * seconds_since(stop_started, mono_now()),
                clean ? "" : " (not clean: a thread did not stop)");
   return clean ? 0 : 1;

@@ -3,6 +3,7 @@
 // fed only while every hard-timed thread's heartbeat advances.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -39,7 +40,7 @@ class Daemon {
 
   bool start();
   void start_pipeline();
-  bool stop_pipeline(std::chrono::milliseconds timeout);
+  bool stop_pipeline(std::chrono::milliseconds timeout, std::atomic<const char*>* stage = nullptr);
   void reload();
   void supervise(core::MonoTime now);
   nlohmann::json handle(const nlohmann::json& request);
