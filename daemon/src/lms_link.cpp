@@ -72,7 +72,15 @@ void LmsLink::stop() {
   }
   take_back();
   if (host_) {
-    // Leave the unit as it is found at power-up: values on request, 9600 baud.
+    // Leave the unit as it is found at power-up: values on request, 9600 baud. Not cancelled
+    // (the session is gone), but quick: one try each, so a vanished unit costs < 1 s.
+    host_->set_cancel(nullptr);
+    lms::HostTimeouts quick;
+    quick.tries = 1;
+    quick.reply = 300ms;
+    quick.mode_change = 300ms;
+    quick.settle = 0ms;
+    host_->set_timeouts(quick);
     (void)host_->stop_stream();
     (void)host_->set_baud(lms::Baud::k9600);
     host_.reset();

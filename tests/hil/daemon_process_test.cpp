@@ -243,6 +243,12 @@ TEST_F(DaemonProcess, StreamsFromTheSimulatedLmsAndRecoversFromUnplugAndReplug) 
   const auto code = daemon_->wait_exit(kPatience);
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << log();
+  // The daemon left the unit as found at power-up: 9600 baud, not streaming.
+  const CommandResult probe = run_command(kCtl + " lms probe --json --device " + link);
+  ASSERT_EQ(probe.code, 0) << probe.output;
+  const auto unit = nlohmann::json::parse(probe.output);
+  EXPECT_EQ(unit["baud"], 9600);
+  EXPECT_EQ(unit["operating_mode"], 0x25);
 }
 
 // Everything the simulated line can do wrong at once: flipped and lost bytes, garbage bursts,

@@ -67,6 +67,7 @@ class LmsHost {
   // While *keep_going is true the host works; once it turns false every wait ends early with
   // kUnavailable ("cancelled"), so an owner can stop promptly.
   void set_cancel(const std::atomic<bool>* keep_going) { keep_going_ = keep_going; }
+  void set_timeouts(const HostTimeouts& timeouts) { timeouts_ = timeouts; }
 
   SerialPort& port() { return port_; }
   const FramerCounters& framer_counters() const { return framer_.counters(); }
