@@ -208,7 +208,6 @@ void LmsLink::rx_step(core::MonoTime now, RtLog& log) {
     rx_generation_ = g;
     framer_.reset();
     stamper_.reset();
-    stream_started_ = now;
     counters_.last_scan_ns.store(core::to_ns(now), std::memory_order_relaxed);
   }
   const int fd = fd_.load(std::memory_order_relaxed);

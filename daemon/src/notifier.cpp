@@ -20,8 +20,6 @@ void Notifier::reloading() { sd_notify(0, "RELOADING=1\nSTATUS=reloading configu
 
 void Notifier::stopping() { sd_notify(0, "STOPPING=1\nSTATUS=stopping"); }
 
-void Notifier::status(const std::string& text) { sd_notifyf(0, "STATUS=%s", text.c_str()); }
-
 void Notifier::watchdog() {
   sd_notify(0, "WATCHDOG=1");
   watchdog_sent_.fetch_add(1, std::memory_order_relaxed);

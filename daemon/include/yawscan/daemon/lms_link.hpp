@@ -93,7 +93,6 @@ class LmsLink {
   std::array<std::uint8_t, 2048> buf_{};
   std::uint64_t framer_bad_seen_ = 0;
   std::uint64_t framer_resync_seen_ = 0;
-  core::MonoTime stream_started_{};
   // Published by the session before hand-over (read by rx after the generation changes).
   drivers::lms::Variant variant_{180, 100};
   std::uint32_t baud_ = 9600;

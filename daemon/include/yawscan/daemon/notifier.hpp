@@ -1,5 +1,5 @@
-// systemd's notify protocol through libsystemd (sd_notify): READY, RELOADING, STOPPING,
-// STATUS and the watchdog. Without NOTIFY_SOCKET every call is a no-op.
+// systemd's notify protocol through libsystemd (sd_notify): READY, RELOADING, STOPPING (each
+// with a STATUS= line) and the watchdog. Without NOTIFY_SOCKET every call is a no-op.
 #pragma once
 
 #include <atomic>
@@ -17,7 +17,6 @@ class Notifier {
   void ready(const std::string& status);
   void reloading();
   void stopping();
-  void status(const std::string& text);
   void watchdog();
 
   // The interval systemd expects WATCHDOG=1 within (WatchdogSec), if it asked for one.
