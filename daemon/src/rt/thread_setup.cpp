@@ -89,11 +89,18 @@ ThreadSetupResult apply_thread_spec(std::string_view name, const config::ThreadS
   ThreadSetupResult r;
   (void)set_thread_name(name);
   if (spec.policy == config::SchedPolicy::kFifo) {
+#ifdef YAWSCAN_SANITIZED
+    // The sanitizer runtimes guard their state with spin locks that back off with sched_yield,
+    // which never lets a SCHED_OTHER holder run on a CPU owned by a spinning SCHED_FIFO thread:
+    // shutdown could livelock for as long as RT throttling allows (seen under TSan).
+    r.sched_error = "SCHED_FIFO skipped in a sanitizer build";
+#else
     if (auto ok = set_fifo_priority(spec.priority); ok) {
       r.realtime = true;
     } else {
       r.sched_error = ok.error().message;
     }
+#endif
   } else if (auto ok = set_normal_scheduling(); !ok) {
     r.sched_error = ok.error().message;
   }
