@@ -11,6 +11,8 @@ if(NOT YAWSCAN_CORE_ONLY)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+  pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
+  pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod<2)  # the v1.6 API
 
   # libreaderwriterqueue-dev installs headers only, without a CMake config.
   find_path(READERWRITERQUEUE_INCLUDE_DIR readerwriterqueue/readerwriterqueue.h REQUIRED)

@@ -62,3 +62,69 @@ lms:
   reconnect_ms: 1000        # retry period while the unit is missing
   ring_capacity: 64         # scans buffered for the assembler (drop-newest when full)
   any_status_family: false  # accept status bytes of other LMS families than xx6
+
+# The CAN bus of the scanDrive encoder and the robot base (docs/protocols.md "CAN").
+can:
+  enabled: true
+  backend: socketcan        # socketcan (AF_CAN raw socket) or user (the simulator's bus)
+  interface: can0           # the SocketCAN interface, or the user-space bus's name
+  reconnect_ms: 500         # retry period while the bus is missing
+  silent_ms: 200            # no frame this long: the bus is reported silent
+  ring_capacity: 4096       # samples buffered per kind for the assembler
+
+# The scanDrive: encoder frames and the alignment of the drive's microsecond clock.
+scan_drive:
+  encoder_id: 0x181         # CAN identifier of the encoder frame
+  ticks_per_rev: 16384      # encoder counts per revolution
+  zero_offset_deg: 0.0      # drive angle at encoder count 0
+  rate_hz: 1000             # nominal encoder frame rate
+  clock_window: 2000        # encoder frames in the clock fit
+  clock_reset_ms: 200       # a drive-time jump beyond this restarts the fit (a drive reboot)
+  index_tolerance_deg: 1.0  # index pulse vs. encoder zero; beyond this it is counted and logged
+
+# The robot base (ATRV-like skid steer) on CAN.
+base:
+  wheels_id: 0x201          # left/right wheel counts
+  gyro_id: 0x202            # fibre-optic gyro yaw rate
+  incline_id: 0x203         # inclinometer pitch/roll
+  sonar_id: 0x204           # sonar ranges, four per frame
+  command_id: 0x101         # velocity command (v, omega) with heartbeat
+  estop_id: 0x080           # emergency stop
+  wheels_rate_hz: 100       # nominal rates, for the status
+  gyro_rate_hz: 200
+  ticks_per_metre: 10000.0  # wheel counts per metre of travel
+  track_m: 0.6              # effective skid-steer track width
+  command_period_ms: 50     # velocity commands (heartbeats) this often
+  command_timeout_ms: 250   # the base stops when commands stop this long
+  max_speed_m_s: 1.0        # commands are clamped to these
+  max_turn_rad_s: 1.5
+
+# The scanDrive's servo amplifier on Modbus (docs/protocols.md "Modbus register map").
+servo:
+  enabled: true
+  transport: rtu            # rtu (RS-485) or tcp
+  host: 127.0.0.1           # tcp
+  port: 502                 # tcp
+  device: /dev/scandrive    # rtu
+  baud: 115200              # rtu: 9600, 19200, 38400, 57600, 115200
+  parity: even              # rtu: none, even, odd (8 data bits, 1 stop bit)
+  slave_id: 1
+  poll_ms: 100              # status poll period
+  timeout_ms: 100           # per request
+  retries: 2                # extra tries before the amplifier counts as lost
+  reconnect_ms: 1000        # retry period while lost
+  enable_on_start: true     # enable the drive when the daemon starts
+  speed_deg_s: 90.0         # set point written at start
+  max_speed_deg_s: 360.0    # `yawscanctl drive speed` refuses more
+
+# The scanDrive's GPIO lines (docs/protocols.md "GPIO lines").
+gpio:
+  enabled: true
+  backend: gpiod            # gpiod (libgpiod, /dev/gpiochipN) or user (the simulator's chip)
+  chip: gpiochip0           # the chip, or the user-space chip's name
+  index_line: SCANDRIVE_INDEX   # line names, as the chip labels them
+  index_edge: rising        # rising or falling
+  enable_line: SCANDRIVE_ENABLE # output: drive enable ("" = none)
+  lamp_line: STATUS_LAMP    # output: status lamp ("" = none)
+  reconnect_ms: 1000
+  ring_capacity: 256        # index edges buffered for the assembler

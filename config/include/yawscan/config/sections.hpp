@@ -167,6 +167,176 @@ struct LmsConfig {
   }
 };
 
+// A CAN identifier (11-bit standard, or 29-bit extended when written above 0x7FF).
+inline Range<int> can_id() { return Range<int>{0, 0x1FFFFFFF}; }
+
+enum class CanBackend { kSocketcan, kUser };
+inline constexpr EnumNames<CanBackend, 2> kCanBackendNames{
+    {{"socketcan", CanBackend::kSocketcan}, {"user", CanBackend::kUser}}};
+constexpr const auto& enum_names(CanBackend) { return kCanBackendNames; }
+
+// The CAN bus that carries the scanDrive encoder and the robot base (docs/protocols.md "CAN").
+struct CanConfig {
+  bool enabled = true;
+  CanBackend backend = CanBackend::kSocketcan;
+  std::string interface = "can0";  // SocketCAN interface, or the user-space bus's name
+  int reconnect_ms = 500;          // retry period while the bus is missing
+  int silent_ms = 200;             // no frame for this long: the bus is reported silent
+  int ring_capacity = 4096;        // samples buffered per kind for the assembler
+
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled);
+    v.field("backend", backend);
+    v.field("interface", interface, NonEmpty{});
+    v.field("reconnect_ms", reconnect_ms, Range<int>{50, 60000});
+    v.field("silent_ms", silent_ms, Range<int>{5, 60000});
+    v.field("ring_capacity", ring_capacity, Range<int>{16, 65536});
+  }
+};
+
+enum class ModbusTransport { kTcp, kRtu };
+inline constexpr EnumNames<ModbusTransport, 2> kModbusTransportNames{
+    {{"tcp", ModbusTransport::kTcp}, {"rtu", ModbusTransport::kRtu}}};
+constexpr const auto& enum_names(ModbusTransport) { return kModbusTransportNames; }
+
+enum class Parity { kNone, kEven, kOdd };
+inline constexpr EnumNames<Parity, 3> kParityNames{
+    {{"none", Parity::kNone}, {"even", Parity::kEven}, {"odd", Parity::kOdd}}};
+constexpr const auto& enum_names(Parity) { return kParityNames; }
+
+// The scanDrive's servo amplifier on Modbus (docs/protocols.md "Modbus register map").
+struct ServoConfig {
+  bool enabled = true;
+  ModbusTransport transport = ModbusTransport::kRtu;
+  std::string host = "127.0.0.1";  // tcp
+  int port = 502;                  // tcp
+  std::string device = "/dev/scandrive";  // rtu: the RS-485 adapter
+  int baud = 115200;                      // rtu
+  Parity parity = Parity::kEven;          // rtu, 8 data bits, 1 stop bit
+  int slave_id = 1;
+  int poll_ms = 100;         // status poll period
+  int timeout_ms = 100;      // per request
+  int retries = 2;           // extra tries per request before the amplifier counts as lost
+  int reconnect_ms = 1000;   // retry period while it is lost
+  bool enable_on_start = true;
+  double speed_deg_s = 90.0;  // set point written at start (the scanning speed)
+  double max_speed_deg_s = 360.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled);
+    v.field("transport", transport);
+    v.field("host", host, NonEmpty{});
+    v.field("port", port, Range<int>{1, 65535});
+    v.field("device", device, AbsolutePath{});
+    v.field("baud", baud, OneOf<int>{{9600, 19200, 38400, 57600, 115200}});
+    v.field("parity", parity);
+    v.field("slave_id", slave_id, Range<int>{1, 247});
+    v.field("poll_ms", poll_ms, Range<int>{10, 10000});
+    v.field("timeout_ms", timeout_ms, Range<int>{5, 10000});
+    v.field("retries", retries, Range<int>{0, 10});
+    v.field("reconnect_ms", reconnect_ms, Range<int>{50, 60000});
+    v.field("enable_on_start", enable_on_start);
+    v.field("speed_deg_s", speed_deg_s, Range<double>{-720.0, 720.0});
+    v.field("max_speed_deg_s", max_speed_deg_s, Range<double>{1.0, 720.0});
+  }
+};
+
+// The scanDrive: its encoder frames on CAN and the alignment of its clock.
+struct ScanDriveConfig {
+  int encoder_id = 0x181;
+  int ticks_per_rev = 16384;     // encoder counts per drive revolution
+  double zero_offset_deg = 0.0;  // drive angle at encoder count 0
+  int rate_hz = 1000;            // nominal encoder frame rate
+  int clock_window = 2000;       // encoder frames in the clock fit (2 s at 1 kHz)
+  int clock_reset_ms = 200;      // drive time jumping by more than this restarts the fit
+  double index_tolerance_deg = 1.0;  // index pulse vs. encoder zero, beyond: counted, logged
+
+  template <class V>
+  void visit(V& v) {
+    v.field("encoder_id", encoder_id, can_id());
+    v.field("ticks_per_rev", ticks_per_rev, Range<int>{16, 65536});
+    v.field("zero_offset_deg", zero_offset_deg, Range<double>{-360.0, 360.0});
+    v.field("rate_hz", rate_hz, Range<int>{10, 10000});
+    v.field("clock_window", clock_window, Range<int>{16, 65536});
+    v.field("clock_reset_ms", clock_reset_ms, Range<int>{1, 60000});
+    v.field("index_tolerance_deg", index_tolerance_deg, Range<double>{0.01, 180.0});
+  }
+};
+
+// The robot base on CAN: odometry in, velocity commands out (docs/protocols.md "CAN").
+struct BaseConfig {
+  int wheels_id = 0x201;
+  int gyro_id = 0x202;
+  int incline_id = 0x203;
+  int sonar_id = 0x204;
+  int command_id = 0x101;
+  int estop_id = 0x080;
+  int wheels_rate_hz = 100;
+  int gyro_rate_hz = 200;
+  double ticks_per_metre = 10000.0;  // wheel encoder counts per metre of travel
+  double track_m = 0.6;              // effective skid-steer track width
+  int command_period_ms = 50;        // velocity command (heartbeat) period
+  int command_timeout_ms = 250;      // the base stops when commands stop for this long
+  double max_speed_m_s = 1.0;
+  double max_turn_rad_s = 1.5;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("wheels_id", wheels_id, can_id());
+    v.field("gyro_id", gyro_id, can_id());
+    v.field("incline_id", incline_id, can_id());
+    v.field("sonar_id", sonar_id, can_id());
+    v.field("command_id", command_id, can_id());
+    v.field("estop_id", estop_id, can_id());
+    v.field("wheels_rate_hz", wheels_rate_hz, Range<int>{1, 10000});
+    v.field("gyro_rate_hz", gyro_rate_hz, Range<int>{1, 10000});
+    v.field("ticks_per_metre", ticks_per_metre, Range<double>{1.0, 1e7});
+    v.field("track_m", track_m, Range<double>{0.05, 10.0});
+    v.field("command_period_ms", command_period_ms, Range<int>{5, 1000});
+    v.field("command_timeout_ms", command_timeout_ms, Range<int>{10, 10000});
+    v.field("max_speed_m_s", max_speed_m_s, Range<double>{0.01, 10.0});
+    v.field("max_turn_rad_s", max_turn_rad_s, Range<double>{0.01, 20.0});
+  }
+};
+
+enum class GpioBackend { kGpiod, kUser };
+inline constexpr EnumNames<GpioBackend, 2> kGpioBackendNames{
+    {{"gpiod", GpioBackend::kGpiod}, {"user", GpioBackend::kUser}}};
+constexpr const auto& enum_names(GpioBackend) { return kGpioBackendNames; }
+
+enum class Edge { kRising, kFalling };
+inline constexpr EnumNames<Edge, 2> kEdgeNames{
+    {{"rising", Edge::kRising}, {"falling", Edge::kFalling}}};
+constexpr const auto& enum_names(Edge) { return kEdgeNames; }
+
+// The scanDrive's GPIO lines (docs/protocols.md "GPIO lines").
+struct GpioConfig {
+  bool enabled = true;
+  GpioBackend backend = GpioBackend::kGpiod;
+  std::string chip = "gpiochip0";  // libgpiod chip name, or the user-space chip's name
+  std::string index_line = "SCANDRIVE_INDEX";
+  Edge index_edge = Edge::kRising;
+  std::string enable_line = "SCANDRIVE_ENABLE";
+  std::string lamp_line = "STATUS_LAMP";
+  int reconnect_ms = 1000;
+  int ring_capacity = 256;  // index edges buffered for the assembler
+
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled);
+    v.field("backend", backend);
+    v.field("chip", chip, NonEmpty{});
+    v.field("index_line", index_line, NonEmpty{});
+    v.field("index_edge", index_edge);
+    v.field("enable_line", enable_line);
+    v.field("lamp_line", lamp_line);
+    v.field("reconnect_ms", reconnect_ms, Range<int>{50, 60000});
+    v.field("ring_capacity", ring_capacity, Range<int>{4, 65536});
+  }
+};
+
 struct YawscanConfig {
   DaemonConfig daemon;
   LogConfig log;
@@ -174,6 +344,11 @@ struct YawscanConfig {
   SupervisorConfig supervisor;
   ThreadsConfig threads;
   LmsConfig lms;
+  CanConfig can;
+  ScanDriveConfig scan_drive;
+  BaseConfig base;
+  ServoConfig servo;
+  GpioConfig gpio;
 
   template <class V>
   void visit(V& v) {
@@ -183,6 +358,11 @@ struct YawscanConfig {
     v.field("supervisor", supervisor);
     v.field("threads", threads);
     v.field("lms", lms);
+    v.field("can", can);
+    v.field("scan_drive", scan_drive);
+    v.field("base", base);
+    v.field("servo", servo);
+    v.field("gpio", gpio);
   }
 };
 
