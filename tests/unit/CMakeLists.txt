@@ -1,10 +1,13 @@
 yawscan_test(core_unit_tests
   SOURCES core/latency_histogram_test.cpp core/time_test.cpp core/scan_clock_test.cpp
+          core/device_clock_test.cpp core/dead_reckoning_test.cpp
   LIBS yawscan_core LABEL unit)
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests
     SOURCES drivers/file_io_test.cpp drivers/lms_frame_test.cpp drivers/lms_framer_test.cpp
             drivers/lms_messages_test.cpp drivers/lms_timestamps_test.cpp
+            drivers/servo_registers_test.cpp
+            drivers/gpio_messages_test.cpp drivers/gpio_chip_test.cpp
     LIBS yawscan_drivers LABEL unit)
   yawscan_test(config_unit_tests
     SOURCES config/loader_test.cpp config/apply_assignments_test.cpp config/shipped_config_test.cpp
@@ -23,6 +26,6 @@ if(NOT YAWSCAN_CORE_ONLY)
 endif()
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(sim_unit_tests
-    SOURCES sim/lms_device_test.cpp
+    SOURCES sim/lms_device_test.cpp sim/servo_amplifier_test.cpp
     LIBS yawscan_sim LABEL unit)
 endif()
