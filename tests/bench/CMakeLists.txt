@@ -6,3 +6,7 @@ yawscan_target_options(rt_bench)
 add_executable(lms_bench lms_bench.cpp)
 target_link_libraries(lms_bench PRIVATE yawscan_daemon yawscan_drivers benchmark::benchmark)
 yawscan_target_options(lms_bench)
+
+add_executable(clock_bench clock_bench.cpp)
+target_link_libraries(clock_bench PRIVATE yawscan_core benchmark::benchmark)
+yawscan_target_options(clock_bench)
