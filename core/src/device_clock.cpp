@@ -59,7 +59,7 @@ DeviceTime DeviceClock::update(std::uint32_t device_us, MonoTime received) {
     }
     accept(p);
     DeviceTime out = report(p);
-    out.locked = false;
+    out.jump_pending = true;
     return out;
   }
   pending_count_ = 0;

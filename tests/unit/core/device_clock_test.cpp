@@ -167,11 +167,13 @@ std::int64_t restart_run(std::int64_t old_first_us, double gap_ns, std::uint32_t
   after.host_at_zero_ns = before.truth_ns(old_last_us) + gap_ns - 20e6;
   std::int64_t reported_at = -1;
   int reports = 0;
+  std::int64_t pending = 0;
   Errors e;
   for (std::int64_t i = 0; i < 25'000; ++i) {
     const std::int64_t d = new_first_us + i * 1000;
     const double truth = after.truth_ns(d);
     const DeviceTime t = clock.update(raw(d), at(truth + link.delay_ns()));
+    if (t.jump_pending) ++pending;
     if (t.restarted) {
       ++reports;
       reported_at = i;
@@ -187,6 +189,7 @@ std::int64_t restart_run(std::int64_t old_first_us, double gap_ns, std::uint32_t
   print("after a restart", e);
   EXPECT_EQ(reports, 1);
   EXPECT_EQ(clock.restarts(), 1u);
+  EXPECT_EQ(pending, std::max<std::int64_t>(reported_at, 0));  // every frame before the report
   EXPECT_LE(e.max, kBoundNs);
   return reported_at;
 }
@@ -225,6 +228,7 @@ TEST(DeviceClock, AStallThatDeliversQueuedFramesInABurstIsNotARestart) {
     const DeviceTime t = clock.update(raw(d), at(received));
     EXPECT_FALSE(t.restarted) << "frame " << i;
     if (!t.locked) ++unlocked;
+    EXPECT_EQ(t.jump_pending, !t.locked) << "frame " << i;
     e.add(static_cast<double>(to_ns(t.time)) - truth);
   }
   print("through a 140 ms stall", e);

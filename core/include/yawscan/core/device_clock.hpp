@@ -45,6 +45,8 @@ struct DeviceTime {
                                // (not set on the very first sample)
   bool locked = false;         // lock_samples since the (re)start, and this sample is not a
                                // suspected jump awaiting confirmation
+  bool jump_pending = false;   // behind the host by more than reset_jump: a long reception
+                               // delay or a restart awaiting confirmation; timed on the old fit
 };
 
 class DeviceClock {
