@@ -3,4 +3,7 @@ yawscan_library(yawscan_drivers
   SOURCES src/unique_fd.cpp src/file_io.cpp
     src/lms/lms_frame.cpp src/lms/lms_framer.cpp src/lms/lms_messages.cpp
     src/lms/lms_host.cpp src/lms/lms_timestamps.cpp src/serial_port.cpp src/serial_termios2.cpp
-  PUBLIC_DEPS yawscan_core)
+    src/local_socket.cpp
+    src/gpio/gpio_messages.cpp src/gpio/gpiod_chip.cpp src/gpio/user_gpio_chip.cpp
+  PUBLIC_DEPS yawscan_core
+  PRIVATE_DEPS PkgConfig::GPIOD)

@@ -6,6 +6,7 @@ if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests
     SOURCES drivers/file_io_test.cpp drivers/lms_frame_test.cpp drivers/lms_framer_test.cpp
             drivers/lms_messages_test.cpp drivers/lms_timestamps_test.cpp
+            drivers/gpio_messages_test.cpp drivers/gpio_chip_test.cpp
     LIBS yawscan_drivers LABEL unit)
   yawscan_test(config_unit_tests
     SOURCES config/loader_test.cpp config/apply_assignments_test.cpp config/shipped_config_test.cpp
