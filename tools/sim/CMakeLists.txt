@@ -2,6 +2,7 @@
 # transport-free; the pty runners put it on the wire at the real byte timing.
 yawscan_library(yawscan_sim
   SOURCES src/lms_scene.cpp src/lms_device.cpp src/lms_pty.cpp
+    src/sim_gpio_chip.cpp
   PUBLIC_DEPS yawscan_drivers)
 
 add_executable(yawscan-sim-lms src/sim_lms_main.cpp)
