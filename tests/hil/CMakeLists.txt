@@ -12,3 +12,7 @@ add_dependencies(lms_hil_tests yawscanctl)
 yawscan_test(lms_host_drivers_tests
   SOURCES lms_host_drivers_test.cpp
   LIBS yawscan_sim yawscan_drivers LABEL hil)
+
+yawscan_test(gpio_hil_tests
+  SOURCES gpio_link_test.cpp
+  LIBS yawscan_sim yawscan_daemon LABEL hil)
