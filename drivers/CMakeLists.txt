@@ -5,5 +5,6 @@ yawscan_library(yawscan_drivers
     src/lms/lms_host.cpp src/lms/lms_timestamps.cpp src/serial_port.cpp src/serial_termios2.cpp
     src/local_socket.cpp
     src/gpio/gpio_messages.cpp src/gpio/gpiod_chip.cpp src/gpio/user_gpio_chip.cpp
+    src/modbus/servo_registers.cpp src/modbus/modbus_client.cpp
   PUBLIC_DEPS yawscan_core
-  PRIVATE_DEPS PkgConfig::GPIOD)
+  PRIVATE_DEPS PkgConfig::MODBUS PkgConfig::GPIOD)

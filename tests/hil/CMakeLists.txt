@@ -16,3 +16,8 @@ yawscan_test(lms_host_drivers_tests
 yawscan_test(gpio_hil_tests
   SOURCES gpio_link_test.cpp
   LIBS yawscan_sim yawscan_daemon LABEL hil)
+
+# The Modbus client and ServoLink against the simulated amplifier (TCP loopback, RTU on a pty).
+yawscan_test(servo_hil_tests
+  SOURCES servo_hil_test.cpp
+  LIBS yawscan_sim yawscan_daemon yawscan_drivers LABEL hil)

@@ -6,6 +6,7 @@ if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests
     SOURCES drivers/file_io_test.cpp drivers/lms_frame_test.cpp drivers/lms_framer_test.cpp
             drivers/lms_messages_test.cpp drivers/lms_timestamps_test.cpp
+            drivers/servo_registers_test.cpp
             drivers/gpio_messages_test.cpp drivers/gpio_chip_test.cpp
     LIBS yawscan_drivers LABEL unit)
   yawscan_test(config_unit_tests
@@ -25,6 +26,6 @@ if(NOT YAWSCAN_CORE_ONLY)
 endif()
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(sim_unit_tests
-    SOURCES sim/lms_device_test.cpp
+    SOURCES sim/lms_device_test.cpp sim/servo_amplifier_test.cpp
     LIBS yawscan_sim LABEL unit)
 endif()

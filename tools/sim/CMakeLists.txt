@@ -3,7 +3,9 @@
 yawscan_library(yawscan_sim
   SOURCES src/lms_scene.cpp src/lms_device.cpp src/lms_pty.cpp
     src/sim_gpio_chip.cpp
-  PUBLIC_DEPS yawscan_drivers)
+    src/servo_amplifier.cpp src/modbus_servo_server.cpp
+  PUBLIC_DEPS yawscan_drivers
+  PRIVATE_DEPS PkgConfig::MODBUS)
 
 add_executable(yawscan-sim-lms src/sim_lms_main.cpp)
 target_link_libraries(yawscan-sim-lms PRIVATE yawscan_sim CLI11::CLI11 nlohmann_json::nlohmann_json)

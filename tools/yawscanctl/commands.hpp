@@ -16,5 +16,6 @@ using Action = std::function<int()>;
 void add_config_commands(CLI::App& app, Action& action);
 void add_status_command(CLI::App& app, Action& action);
 void add_lms_commands(CLI::App& app, Action& action);
+void add_drive_commands(CLI::App& app, Action& action);
 
 }  // namespace yawscan::tools
