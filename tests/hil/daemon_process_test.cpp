@@ -6,12 +6,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "process.hpp"
+#include "daemon_fixture.hpp"
 
 namespace yawscan::test {
 namespace {
@@ -20,65 +21,26 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
 
-const std::string kBin = YAWSCAN_BINARY_DIR;
-const std::string kDaemon = kBin + "/daemon/yawscand";
-const std::string kCtl = kBin + "/tools/yawscanctl";
-constexpr auto kPatience = 30s;  // generous: the machine is small and shared
-
-class DaemonProcess : public ::testing::Test {
+class DaemonProcess : public DaemonFixture {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("yawscand_hil_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    config_ = (dir_ / "yawscand.yaml").string();
-    socket_ = (dir_ / "run" / "control.sock").string();
+    DaemonFixture::SetUp();
     write_config();
-  }
-  void TearDown() override {
-    daemon_.reset();
-    notify_.reset();
-    if (!HasFailure()) fs::remove_all(dir_);
   }
 
   // A test config: low FIFO priorities (the machine is shared), this test's socket.
   void write_config(const std::string& can_rx = "{priority: 12}", const std::string& lms = "") {
-    std::ofstream(config_) << "daemon:\n  control_socket: " << socket_ << "\n"
-                           << "lms: {device: " << (lms.empty() ? (dir_ / "no-lms").string() : lms)
-                           << ", reconnect_ms: 100, baud: 38400}\n"
-                           << "supervisor: {check_period_ms: 20, stall_timeout_ms: 2000}\n"
-                           << "memory: {prefault_heap_mib: 4}\n"
-                           << "threads:\n"
-                           << "  lms_rx: {priority: 12}\n  can_rx: " << can_rx << "\n"
-                           << "  gpio_rx: {priority: 11}\n  assembler: {priority: 10}\n";
+    std::ostringstream y;
+    y << "daemon:\n  control_socket: " << socket_ << "\n"
+      << "lms: {device: " << (lms.empty() ? (dir_ / "no-lms").string() : lms)
+      << ", reconnect_ms: 100, baud: 38400}\n"
+      << "supervisor: {check_period_ms: 20, stall_timeout_ms: 2000}\n"
+      << "memory: {prefault_heap_mib: 4}\n"
+      << "threads:\n"
+      << "  lms_rx: {priority: 12}\n  can_rx: " << can_rx << "\n"
+      << "  gpio_rx: {priority: 11}\n  assembler: {priority: 10}\n";
+    write(y.str());
   }
-
-  void start(std::map<std::string, std::string> env = {}) {
-    notify_ = std::make_unique<NotifySocket>((dir_ / "notify.sock").string());
-    env["NOTIFY_SOCKET"] = notify_->path();
-    daemon_ = std::make_unique<Process>(std::vector<std::string>{kDaemon, "--config", config_}, env,
-                                        (dir_ / "yawscand.log").string());
-    ASSERT_TRUE(notify_->wait_for("READY=1", kPatience)) << log();
-  }
-
-  nlohmann::json status() {
-    const CommandResult r = run_command(kCtl + " status --json --socket " + socket_);
-    if (r.code != 0) return nlohmann::json{{"error", r.output}};
-    return nlohmann::json::parse(r.output, nullptr, false);
-  }
-
-  std::string log() const {
-    std::ifstream in(dir_ / "yawscand.log");
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }
-
-  fs::path dir_;
-  std::string config_;
-  std::string socket_;
-  std::unique_ptr<NotifySocket> notify_;
-  std::unique_ptr<Process> daemon_;
 };
 
 std::uint64_t total_heartbeats(const nlohmann::json& s) {
@@ -97,7 +59,8 @@ TEST_F(DaemonProcess, StartsAnswersStatusAndStopsOnSigterm) {
   std::vector<std::string> names;
   for (const auto& t : s["threads"]) names.push_back(t["name"]);
   EXPECT_THAT(names, ::testing::ElementsAre("lms_rx", "can_rx", "gpio_rx", "assembler"));
-  EXPECT_EQ(s["rings"].size(), 5u);  // four log rings and the LMS scan ring
+  // Four log rings, the LMS scan ring, five CAN sample rings and the index-edge ring.
+  EXPECT_EQ(s["rings"].size(), 11u);
   // No scanner at the configured path: the daemon runs on and says why.
   EXPECT_EQ(s["devices"]["lms"]["state"], "connecting");
   EXPECT_THAT(s["devices"]["lms"]["error"].get<std::string>(), HasSubstr("no-lms"));
