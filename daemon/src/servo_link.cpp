@@ -163,7 +163,10 @@ bool ServoLink::connect() {
   link_failed_.store(false);
   const int before = state_.exchange(kConnected);
   if (before == kLost) reconnects_.fetch_add(1);
-  note_error(core::Error{ErrorCode::kIo, ""});
+  {
+    std::lock_guard info(info_mutex_);
+    error_.clear();
+  }
   spdlog::info("servo: connected to {}; set point {:.1f} deg/s, drive {}", peer_, speed,
                enable ? "enabled" : "disabled");
   return true;
@@ -381,8 +384,11 @@ nlohmann::json ServoLink::command(const std::string& action, double deg_s) {
     if (action == "speed") want_speed_deg_s_ = deg_s;
   }
   lock.unlock();
-  spdlog::info("servo: {}{}", action,
-               action == "speed" ? " " + std::to_string(deg_s) + " deg/s" : std::string());
+  if (action == "speed") {
+    spdlog::info("servo: set point {:.1f} deg/s", deg_s);
+  } else {
+    spdlog::info("servo: {} requested", action);
+  }
   {
     std::lock_guard wake(wake_mutex_);
     wake_flag_ = true;  // poll now, so status shows the effect soon

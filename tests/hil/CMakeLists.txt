@@ -19,5 +19,6 @@ yawscan_test(gpio_hil_tests
 
 # The Modbus client and ServoLink against the simulated amplifier (TCP loopback, RTU on a pty).
 yawscan_test(servo_hil_tests
-  SOURCES servo_hil_test.cpp
+  SOURCES process.cpp servo_hil_test.cpp
   LIBS yawscan_sim yawscan_daemon yawscan_drivers LABEL hil)
+add_dependencies(servo_hil_tests yawscanctl)

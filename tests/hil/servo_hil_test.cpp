@@ -1,7 +1,8 @@
 // The Modbus client and the daemon's ServoLink against the simulated servo amplifier, a real
 // libmodbus server, over Modbus TCP on loopback and Modbus RTU on a pseudo-terminal: enable,
 // set point followed with the first-order response, status in ServoLink::status(), the timeout
-// fault counted and recovered from, and a latched fault code shown and reset.
+// fault counted and recovered from, a latched fault code shown and reset; and yawscanctl drive
+// as a real process through a control socket that forwards "drive" to the ServoLink.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,6 +11,9 @@
 #include <functional>
 #include <thread>
 
+#include "process.hpp"
+#include "yawscan/daemon/control_protocol.hpp"
+#include "yawscan/daemon/control_server.hpp"
 #include "yawscan/daemon/rt/clock.hpp"
 #include "yawscan/daemon/servo_link.hpp"
 #include "yawscan/drivers/modbus/modbus_client.hpp"
@@ -255,6 +259,64 @@ INSTANTIATE_TEST_SUITE_P(Transports, ServoHil, ::testing::Values(Transport::kTcp
                            return p.param == Transport::kTcp ? "Tcp" : "RtuOverPty";
                          });
 
+// yawscanctl drive as a process, through a control socket whose handler forwards "drive" to the
+// ServoLink as the daemon does.
+TEST(ServoHilCli, DriveCommandsReachTheAmplifierThroughTheControlSocket) {
+  auto server = sim::ModbusServoServer::open({});
+  ASSERT_TRUE(server) << server.error().message;
+  (*server)->start();
+  config::ServoConfig c;
+  c.transport = config::ModbusTransport::kTcp;
+  c.port = (*server)->port();
+  c.poll_ms = 20;
+  c.enable_on_start = false;
+  daemon::ServoLink link(c);
+  link.start();
+  const std::string socket = std::string(::testing::TempDir()) + "/yawscan-servo-cli-" +
+                             std::to_string(::getpid()) + ".sock";
+  daemon::ControlServer::Options options;
+  options.path = socket;
+  auto control = daemon::ControlServer::open(options, [&](const nlohmann::json& r) {
+    return r.value("cmd", "") == "drive" ? link.handle(r) : daemon::control_error("unknown");
+  });
+  ASSERT_TRUE(control) << control.error().message;
+  (*control)->start();
+  ASSERT_TRUE(wait_until([&] { return link.status()["state"] == "connected"; }));
+  const std::string ctl = std::string(YAWSCAN_BINARY_DIR) + "/tools/yawscanctl drive ";
+  const std::string opt = " --socket " + socket;
+
+  auto r = test::run_command(ctl + "speed -30" + opt);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_DOUBLE_EQ((*server)->set_point_deg_s(), -30.0);
+  r = test::run_command(ctl + "enable" + opt);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE((*server)->enabled());
+  r = test::run_command(ctl + "speed 1000" + opt);
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("servo.max_speed_deg_s"), std::string::npos) << r.output;
+  EXPECT_DOUBLE_EQ((*server)->set_point_deg_s(), -30.0);
+
+  ASSERT_TRUE(wait_until([&] { return link.status()["bits"].is_object(); }));
+  r = test::run_command(ctl + "status" + opt);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("servo: connected"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("drive enabled"), std::string::npos) << r.output;
+  r = test::run_command(ctl + "status --json" + opt);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << r.output;
+  EXPECT_EQ(j["ok"], true);
+  EXPECT_DOUBLE_EQ(j["set_point_deg_s"].get<double>(), -30.0);
+
+  r = test::run_command(ctl + "disable" + opt);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_FALSE((*server)->enabled());
+  r = test::run_command(ctl + "speed" + opt);
+  EXPECT_EQ(r.code, 2) << r.output;  // usage: the speed is missing
+  (*control)->stop();
+  link.stop();
+}
+
 TEST(ServoHilLink, NothingListeningIsConnectingWithTheReasonAndCounted) {
   config::ServoConfig c;
   c.transport = config::ModbusTransport::kRtu;
@@ -306,7 +368,8 @@ TEST(ServoHilServer, RtuRequestsForAnotherSlaveIdAreIgnoredAndTimeOut) {
 TEST(ServoHilServer, RtuLinkPathPointsAtThePty) {
   sim::ModbusServoServerConfig c;
   c.transport = Transport::kRtu;
-  c.link_path = std::string(::testing::TempDir()) + "/yawscan-servo-test-link";
+  c.link_path =
+      std::string(::testing::TempDir()) + "/yawscan-servo-link-" + std::to_string(::getpid());
   auto s = sim::ModbusServoServer::open(c);
   ASSERT_TRUE(s) << s.error().message;
   EXPECT_EQ((*s)->device_path(), c.link_path);
