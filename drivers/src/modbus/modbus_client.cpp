@@ -36,12 +36,19 @@ void set_timeouts(modbus_t* ctx, std::chrono::milliseconds t) {
 
 }  // namespace
 
-void ModbusClient::Free::operator()(_modbus* ctx) const {
-  modbus_close(ctx);
-  modbus_free(ctx);
-}
+struct ModbusClient::Context {
+  modbus_t* ctx = nullptr;
+  explicit Context(modbus_t* c) : ctx(c) {}
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+  ~Context() {
+    modbus_close(ctx);
+    modbus_free(ctx);
+  }
+  modbus_t* get() const { return ctx; }
+};
 
-ModbusClient::ModbusClient(ModbusClientConfig config, std::unique_ptr<_modbus, Free> ctx,
+ModbusClient::ModbusClient(ModbusClientConfig config, std::unique_ptr<Context> ctx,
                            std::string peer)
     : config_(std::move(config)), ctx_(std::move(ctx)), peer_(std::move(peer)) {}
 
@@ -74,7 +81,7 @@ core::Expected<ModbusClient> ModbusClient::open(const ModbusClientConfig& config
     return core::make_error(ErrorCode::kInvalidArgument, "cannot create a Modbus context for " +
                                                              peer + ": " + modbus_strerror(errno));
   }
-  std::unique_ptr<_modbus, Free> ctx(raw);
+  auto ctx = std::make_unique<Context>(raw);
   modbus_set_slave(raw, config.slave_id);
   modbus_set_error_recovery(raw, MODBUS_ERROR_RECOVERY_NONE);  // retries are ours
   set_timeouts(raw, config.timeout);
@@ -119,19 +126,19 @@ core::Expected<void> ModbusClient::transact(const std::string& what, F&& request
   for (int attempt = 0; attempt <= config_.retries; ++attempt) {
     if (attempt > 0) {
       ++counters_.retries;
-      modbus_flush(ctx_.get());  // a late answer to the last try must not pass for this one
+      modbus_flush(ctx_->get());  // a late answer to the last try must not pass for this one
     }
     ++counters_.requests;
     ++tries;
     errno = 0;
-    if (request(ctx_.get())) return {};
+    if (request(ctx_->get())) return {};
     err = errno;
     if (err == ETIMEDOUT) ++counters_.timeouts;
     if (is_exception(err)) break;  // the amplifier answered: asking again changes nothing
     if (is_broken_link(err)) {
       // TCP peer gone or port vanished: one reconnect per try, then the next try.
-      modbus_close(ctx_.get());
-      if (modbus_connect(ctx_.get()) != 0) err = errno;
+      modbus_close(ctx_->get());
+      if (modbus_connect(ctx_->get()) != 0) err = errno;
     }
   }
   ++counters_.failures;
@@ -191,8 +198,8 @@ core::Expected<void> ModbusClient::set_speed(double deg_s) {
 }
 
 core::Expected<void> ModbusClient::reconnect() {
-  modbus_close(ctx_.get());
-  if (modbus_connect(ctx_.get()) != 0) {
+  modbus_close(ctx_->get());
+  if (modbus_connect(ctx_->get()) != 0) {
     const int err = errno;
     return core::make_error(
         err == ETIMEDOUT ? ErrorCode::kTimeout : ErrorCode::kIo,

@@ -12,8 +12,6 @@
 #include "yawscan/core/error.hpp"
 #include "yawscan/drivers/modbus/servo_registers.hpp"
 
-struct _modbus;  // libmodbus's context (modbus_t), kept out of this header
-
 namespace yawscan::drivers::modbus {
 
 struct ModbusClientConfig {
@@ -64,16 +62,14 @@ class ModbusClient {
   core::Expected<void> reconnect();
 
  private:
-  struct Free {
-    void operator()(_modbus* ctx) const;
-  };
-  ModbusClient(ModbusClientConfig config, std::unique_ptr<_modbus, Free> ctx, std::string peer);
+  struct Context;  // owns libmodbus's modbus_t, kept out of this header
+  ModbusClient(ModbusClientConfig config, std::unique_ptr<Context> ctx, std::string peer);
   template <class F>
   core::Expected<void> transact(const std::string& what, F&& request);
   core::Error failure(const std::string& what, int err, int tries) const;
 
   ModbusClientConfig config_;
-  std::unique_ptr<_modbus, Free> ctx_;
+  std::unique_ptr<Context> ctx_;
   std::string peer_;
   Counters counters_;
 };
