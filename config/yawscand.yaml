@@ -80,6 +80,7 @@ scan_drive:
   rate_hz: 1000             # nominal encoder frame rate
   clock_window: 2000        # encoder frames in the clock fit
   clock_reset_ms: 200       # a drive-time jump beyond this restarts the fit (a drive reboot)
+  clock_min_delay_us: 150   # shortest latch-to-reception delay: 8-byte frame at 1 Mbit/s + drive
   index_tolerance_deg: 1.0  # index pulse vs. encoder zero; beyond this it is counted and logged
 
 # The robot base (ATRV-like skid steer) on CAN.

@@ -4,7 +4,8 @@ yawscan_library(yawscan_drivers
     src/lms/lms_frame.cpp src/lms/lms_framer.cpp src/lms/lms_messages.cpp
     src/lms/lms_host.cpp src/lms/lms_timestamps.cpp src/serial_port.cpp src/serial_termios2.cpp
     src/local_socket.cpp
-    src/gpio/gpio_messages.cpp src/gpio/gpiod_chip.cpp src/gpio/user_gpio_chip.cpp
+    src/can/frames.cpp src/can/can_bus.cpp src/can/socketcan_bus.cpp src/can/user_can_bus.cpp
     src/modbus/servo_registers.cpp src/modbus/modbus_client.cpp
+    src/gpio/gpio_messages.cpp src/gpio/gpiod_chip.cpp src/gpio/user_gpio_chip.cpp
   PUBLIC_DEPS yawscan_core
   PRIVATE_DEPS PkgConfig::MODBUS PkgConfig::GPIOD)

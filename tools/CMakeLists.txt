@@ -1,7 +1,8 @@
 # Command-line tools: yawscanctl (configuration and control) and benchmark drivers.
 add_executable(yawscanctl
   yawscanctl/main.cpp yawscanctl/config_commands.cpp yawscanctl/status_command.cpp
-  yawscanctl/lms_commands.cpp yawscanctl/drive_commands.cpp)
+  yawscanctl/lms_commands.cpp yawscanctl/drive_commands.cpp
+  yawscanctl/base_commands.cpp)
 target_link_libraries(yawscanctl PRIVATE yawscan_daemon yawscan_config yawscan_drivers CLI11::CLI11)
 yawscan_target_options(yawscanctl)
 install(TARGETS yawscanctl RUNTIME DESTINATION bin)

@@ -75,6 +75,12 @@ CanLink::~CanLink() { stop(); }
 
 void CanLink::start() {
   if (running_.exchange(true)) return;
+  if (2 * base_.command_period_ms > base_.command_timeout_ms) {
+    spdlog::warn(
+        "can: base.command_period_ms ({}) is more than half the base's command timeout ({} ms): "
+        "one late command stops the base",
+        base_.command_period_ms, base_.command_timeout_ms);
+  }
   thread_ = std::thread([this] {
     pthread_setname_np(pthread_self(), "can_session");
     session();
@@ -342,12 +348,15 @@ void CanLink::rx_step(core::MonoTime now, RtLog& log) {
 nlohmann::json CanLink::status() const {
   const core::MonoTime now = mono_now();
   nlohmann::json kinds = nlohmann::json::object();
+  const std::array<int, kKinds> nominal{drive_.rate_hz, base_.wheels_rate_hz, base_.gyro_rate_hz, 0,
+                                        0};
   for (std::size_t k = 0; k < kKinds; ++k) {
     const KindStats& s = kinds_[k];
     const auto frames = s.frames.load();
     kinds[kKindNames[k]] = {
         {"frames", frames},
         {"rate_hz", s.rate.hz(now)},
+        {"nominal_hz", nominal[k] ? nlohmann::json(nominal[k]) : nlohmann::json(nullptr)},
         {"lost", s.lost.load()},
         {"repeated", s.repeated.load()},
         {"restarts", s.restarts.load()},

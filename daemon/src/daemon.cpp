@@ -45,6 +45,11 @@ std::string pipeline_fingerprint(const config::YawscanConfig& c) {
   only.threads = c.threads;
   only.memory = c.memory;
   only.lms = c.lms;
+  only.can = c.can;
+  only.scan_drive = c.scan_drive;
+  only.base = c.base;
+  only.servo = c.servo;
+  only.gpio = c.gpio;
   only.log.rt_ring_capacity = c.log.rt_ring_capacity;
   return config::to_yaml(only);
 }
@@ -105,19 +110,37 @@ bool Daemon::start() {
   return true;
 }
 
+void Daemon::Devices::stop() {
+  if (lms) lms->stop();      // takes the port from lms_rx, stops the stream, unit back to 9600
+  if (servo) servo->stop();  // set point 0, power stage off
+  if (can) can->stop();      // a last zero velocity command: the base brakes now
+  if (gpio) gpio->stop();    // outputs off
+}
+
 void Daemon::start_pipeline() {
   std::vector<std::unique_ptr<RtThread>> threads;
   std::size_t refused = 0, started = 0;
   std::string sched_error, affinity_error;
   const auto stack = static_cast<std::size_t>(config_.memory.prefault_stack_kib) * 1024;
-  std::unique_ptr<LmsLink> lms;
-  if (config_.lms.enabled) lms = std::make_unique<LmsLink>(config_.lms);
+  Devices d;
+  if (config_.lms.enabled) d.lms = std::make_unique<LmsLink>(config_.lms);
+  if (config_.can.enabled) {
+    d.can = std::make_unique<CanLink>(config_.can, config_.scan_drive, config_.base);
+  }
+  if (config_.gpio.enabled) d.gpio = std::make_unique<GpioLink>(config_.gpio);
+  if (config_.servo.enabled) d.servo = std::make_unique<ServoLink>(config_.servo);
+  d.assembler = std::make_unique<Assembler>(config_, d.can.get(), d.gpio.get());
   for (const auto& [name, spec] : thread_list(config_.threads)) {
     if (!spec->enabled) continue;
     RtThread::Step step;
-    if (name == "lms_rx" && lms) {
-      LmsLink* link = lms.get();
-      step = [link](core::MonoTime now, RtLog& log) { link->rx_step(now, log); };
+    if (name == "lms_rx" && d.lms) {
+      step = [link = d.lms.get()](core::MonoTime now, RtLog& log) { link->rx_step(now, log); };
+    } else if (name == "can_rx" && d.can) {
+      step = [link = d.can.get()](core::MonoTime now, RtLog& log) { link->rx_step(now, log); };
+    } else if (name == "gpio_rx" && d.gpio) {
+      step = [link = d.gpio.get()](core::MonoTime now, RtLog& log) { link->rx_step(now, log); };
+    } else if (name == "assembler") {
+      step = [a = d.assembler.get()](core::MonoTime now, RtLog& log) { a->step(now, log); };
     }
     auto t = std::make_unique<RtThread>(name, *spec,
                                         static_cast<std::size_t>(config_.log.rt_ring_capacity),
@@ -143,26 +166,36 @@ void Daemon::start_pipeline() {
     affinity_warned_ = true;
   }
   spdlog::info("pipeline: {} threads started", started);
-  if (lms) {
-    lms->start();
+  if (d.lms) {
+    d.lms->start();
     spdlog::info("lms: {} at {} baud", config_.lms.device, config_.lms.baud);
   }
+  if (d.can) d.can->start();
+  if (d.gpio) {
+    d.gpio->start();
+    // The drive-enable line follows the servo's wanted state (remembered until the chip is up).
+    if (d.servo && config_.servo.enable_on_start) (void)d.gpio->set_enable(true);
+  }
+  if (d.servo) d.servo->start();
+  std::unique_lock devices_lock(devices_mutex_);
   std::lock_guard lock(state_mutex_);
   threads_ = std::move(threads);
-  lms_ = std::move(lms);
+  devices_ = std::move(d);
+  lamp_set_ = false;  // a new chip: drive the lamp again
   monitor_.reset();
 }
 
 bool Daemon::stop_pipeline(std::chrono::milliseconds timeout, std::atomic<const char*>* stage) {
   std::vector<std::unique_ptr<RtThread>> threads;
-  std::unique_ptr<LmsLink> lms;
+  Devices d;
   {
+    std::unique_lock devices_lock(devices_mutex_);
     std::lock_guard lock(state_mutex_);
     threads.swap(threads_);
-    lms.swap(lms_);
+    std::swap(d, devices_);
   }
-  if (stage) *stage = "lms link";
-  if (lms) lms->stop();  // takes the port from lms_rx, stops the stream, unit back to 9600
+  if (stage) *stage = "devices";
+  d.stop();
   if (stage) *stage = "hard-timed threads";
   for (auto& t : threads) t->request_stop();
   const core::MonoTime deadline = mono_now() + timeout;
@@ -177,7 +210,12 @@ bool Daemon::stop_pipeline(std::chrono::milliseconds timeout, std::atomic<const 
       (void)t.release();  // detached and still running: it must keep its object
     }
   }
-  if (!all) (void)lms.release();  // a detached lms_rx may still call into it
+  if (!all) {  // a detached thread may still call into its device or the assembler
+    (void)d.lms.release();
+    (void)d.can.release();
+    (void)d.gpio.release();
+    (void)d.assembler.release();
+  }
   return all;
 }
 
@@ -248,6 +286,13 @@ void Daemon::supervise(core::MonoTime now) {
     std::lock_guard lock(state_mutex_);
     stalled_.clear();
     for (std::size_t i : verdict.stalled) stalled_.push_back(names[i]);
+  }
+  if (!lamp_set_ || lamp_on_ != verdict.all_alive) {  // the status lamp: every thread beating
+    std::shared_lock lock(devices_mutex_);
+    if (devices_.gpio && devices_.gpio->set_lamp(verdict.all_alive)) {
+      lamp_set_ = true;
+      lamp_on_ = verdict.all_alive;
+    }
   }
   if (auto interval = notifier_.watchdog_interval();
       interval && verdict.all_alive && now >= next_watchdog_) {
@@ -346,7 +391,29 @@ nlohmann::json Daemon::handle(const nlohmann::json& request) {
     ::kill(::getpid(), SIGHUP);  // the main loop reloads, exactly as for a SIGHUP
     return {{"ok", true}, {"reload", "requested"}};
   }
-  return control_error("unknown command '" + cmd + "' (known: status, version, reload)");
+  if (cmd == "drive") return drive_command(request);
+  if (cmd == "base") {
+    std::shared_lock lock(devices_mutex_);
+    if (!devices_.can) return control_error("the CAN bus is disabled (can.enabled: false)");
+    return devices_.can->handle(request);
+  }
+  return control_error("unknown command '" + cmd +
+                       "' (known: status, version, reload, drive, base)");
+}
+
+nlohmann::json Daemon::drive_command(const nlohmann::json& request) {
+  std::shared_lock lock(devices_mutex_);
+  if (!devices_.servo)
+    return control_error("the servo amplifier is disabled (servo.enabled: false)");
+  nlohmann::json reply = devices_.servo->handle(request);
+  const std::string action = request.value("action", "status");
+  if (devices_.gpio && reply.value("ok", false) && (action == "enable" || action == "disable")) {
+    // The drive-enable line goes with the amplifier's power stage.
+    if (auto ok = devices_.gpio->set_enable(action == "enable"); !ok) {
+      reply["enable_line"] = ok.error().message;
+    }
+  }
+  return reply;
 }
 
 nlohmann::json Daemon::status_json() {
@@ -382,10 +449,25 @@ nlohmann::json Daemon::status_json() {
     rings.push_back(ring_json(t->name() + ".log", log));
   }
   nlohmann::json devices = nlohmann::json::object();
-  if (lms_) {
-    devices["lms"] = lms_->status();
-    rings.push_back(ring_json("lms_rx.scans", lms_->ring().counters()));
+  if (devices_.lms) {
+    devices["lms"] = devices_.lms->status();
+    rings.push_back(ring_json("lms_rx.scans", devices_.lms->ring().counters()));
   }
+  if (devices_.can) {
+    CanLink& c = *devices_.can;
+    devices["can"] = c.status();
+    rings.push_back(ring_json("can_rx.drive", c.drive_ring().counters()));
+    rings.push_back(ring_json("can_rx.wheels", c.wheel_ring().counters()));
+    rings.push_back(ring_json("can_rx.gyro", c.gyro_ring().counters()));
+    rings.push_back(ring_json("can_rx.incline", c.incline_ring().counters()));
+    rings.push_back(ring_json("can_rx.sonar", c.sonar_ring().counters()));
+  }
+  if (devices_.gpio) {
+    devices["gpio"] = devices_.gpio->status();
+    rings.push_back(ring_json("gpio_rx.index", devices_.gpio->ring().counters()));
+  }
+  if (devices_.servo) devices["servo"] = devices_.servo->status();
+  nlohmann::json assembler = devices_.assembler ? devices_.assembler->status(now) : nullptr;
   nlohmann::json watchdog = {{"enabled", notifier_.watchdog_interval().has_value()},
                              {"sent", notifier_.watchdog_sent()},
                              {"stalled", stalled_}};
@@ -411,6 +493,7 @@ nlohmann::json Daemon::status_json() {
       {"watchdog", watchdog},
       {"threads", threads},
       {"devices", devices},
+      {"assembler", assembler},
       {"rings", rings},
       {"log", {{"dropped", log_dropped}}},
   };

@@ -13,12 +13,17 @@ yawscan_test(lms_host_drivers_tests
   SOURCES lms_host_drivers_test.cpp
   LIBS yawscan_sim yawscan_drivers LABEL hil)
 
-yawscan_test(gpio_hil_tests
-  SOURCES gpio_link_test.cpp
-  LIBS yawscan_sim yawscan_daemon LABEL hil)
-
 # The Modbus client and ServoLink against the simulated amplifier (TCP loopback, RTU on a pty).
 yawscan_test(servo_hil_tests
   SOURCES process.cpp servo_hil_test.cpp
   LIBS yawscan_sim yawscan_daemon yawscan_drivers LABEL hil)
 add_dependencies(servo_hil_tests yawscanctl)
+
+yawscan_test(gpio_hil_tests
+  SOURCES gpio_link_test.cpp
+  LIBS yawscan_sim yawscan_daemon LABEL hil)
+
+yawscan_test(robot_hil_tests
+  SOURCES process.cpp robot_hil_test.cpp
+  LIBS yawscan_sim nlohmann_json::nlohmann_json LABEL hil)
+add_dependencies(robot_hil_tests yawscand yawscanctl)

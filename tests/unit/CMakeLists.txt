@@ -8,6 +8,7 @@ if(NOT YAWSCAN_CORE_ONLY)
             drivers/lms_messages_test.cpp drivers/lms_timestamps_test.cpp
             drivers/servo_registers_test.cpp
             drivers/gpio_messages_test.cpp drivers/gpio_chip_test.cpp
+            drivers/can_frames_test.cpp
     LIBS yawscan_drivers LABEL unit)
   yawscan_test(config_unit_tests
     SOURCES config/loader_test.cpp config/apply_assignments_test.cpp config/shipped_config_test.cpp
@@ -26,6 +27,6 @@ if(NOT YAWSCAN_CORE_ONLY)
 endif()
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(sim_unit_tests
-    SOURCES sim/lms_device_test.cpp sim/servo_amplifier_test.cpp
+    SOURCES sim/lms_device_test.cpp sim/servo_amplifier_test.cpp sim/can_hub_test.cpp
     LIBS yawscan_sim LABEL unit)
 endif()

@@ -2,11 +2,16 @@
 # transport-free; the pty runners put it on the wire at the real byte timing.
 yawscan_library(yawscan_sim
   SOURCES src/lms_scene.cpp src/lms_device.cpp src/lms_pty.cpp
-    src/sim_gpio_chip.cpp
+    src/can_hub.cpp src/scan_drive_sim.cpp src/base_sim.cpp src/sim_robot.cpp
     src/servo_amplifier.cpp src/modbus_servo_server.cpp
+    src/sim_gpio_chip.cpp
   PUBLIC_DEPS yawscan_drivers
   PRIVATE_DEPS PkgConfig::MODBUS)
 
 add_executable(yawscan-sim-lms src/sim_lms_main.cpp)
 target_link_libraries(yawscan-sim-lms PRIVATE yawscan_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
 yawscan_target_options(yawscan-sim-lms)
+
+add_executable(yawscan-sim-robot src/sim_robot_main.cpp)
+target_link_libraries(yawscan-sim-robot PRIVATE yawscan_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+yawscan_target_options(yawscan-sim-robot)

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   add_status_command(app, action);
   add_lms_commands(app, action);
   add_drive_commands(app, action);
+  add_base_commands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -71,6 +71,47 @@ void print_human(const nlohmann::json& s) {
     if (!v.value("error", "").empty())
       std::printf("     last error: %s\n", v.value("error", "").c_str());
   }
+  if (s.contains("devices") && s["devices"].contains("can")) {
+    const auto& c = s["devices"]["can"];
+    const auto& f = c["frames"];
+    auto hz = [&](const char* kind) {
+      return f.contains(kind) ? f[kind].value("rate_hz", 0.0) : 0.0;
+    };
+    std::printf("can: %s %s%s: drive %.0f Hz, wheels %.0f Hz, gyro %.0f Hz\n",
+                c.value("state", "?").c_str(), c.value("bus", "?").c_str(),
+                c.value("silent", false) ? " (silent)" : "", hz("drive"), hz("wheels"), hz("gyro"));
+    std::printf("     silences %llu, reopens %llu, drive frames lost %llu\n",
+                static_cast<unsigned long long>(c.value("silences", 0ULL)),
+                static_cast<unsigned long long>(c.value("reopens", 0ULL)),
+                static_cast<unsigned long long>(f.contains("drive") ? f["drive"].value("lost", 0ULL)
+                                                                    : 0ULL));
+    if (!c.value("error", "").empty())
+      std::printf("     last error: %s\n", c.value("error", "").c_str());
+  }
+  if (s.contains("devices") && s["devices"].contains("gpio")) {
+    const auto& g = s["devices"]["gpio"];
+    std::printf("gpio: %s %s, index edges %llu\n", g.value("state", "?").c_str(),
+                g.value("chip", "?").c_str(),
+                static_cast<unsigned long long>(g.value("edges", 0ULL)));
+    if (!g.value("error", "").empty())
+      std::printf("     last error: %s\n", g.value("error", "").c_str());
+  }
+  if (s.contains("assembler") && s["assembler"].is_object()) {
+    const auto& d = s["assembler"]["drive"];
+    const auto& k = d["clock"];
+    const auto& i = d["index"];
+    std::printf(
+        "drive: %.2f deg, %.1f deg/s; clock %s, drift %.1f ppm; index checked %llu, "
+        "mismatches %llu, missing %llu\n",
+        d.value("angle_deg", 0.0), d.value("speed_deg_s", 0.0),
+        k.value("locked", false) ? "locked" : "aligning", k.value("drift_ppm", 0.0),
+        static_cast<unsigned long long>(i.value("checked", 0ULL)),
+        static_cast<unsigned long long>(i.value("mismatches", 0ULL)),
+        static_cast<unsigned long long>(i.value("missing", 0ULL)));
+    const auto& o = s["assembler"]["odometry"];
+    std::printf("odometry: x %.3f m, y %.3f m, yaw %.1f deg, %.2f m driven\n", o.value("x_m", 0.0),
+                o.value("y_m", 0.0), o.value("yaw_deg", 0.0), o.value("distance_m", 0.0));
+  }
   std::printf("\n%-10s %-6s %4s %-6s %9s %10s %8s %8s %17s %s\n", "thread", "policy", "prio",
               "cpus", "period", "cycles", "overruns", "missed", "latency avg/max", "state");
   for (const auto& t : s["threads"]) {

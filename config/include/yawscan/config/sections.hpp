@@ -251,6 +251,7 @@ struct ScanDriveConfig {
   int rate_hz = 1000;            // nominal encoder frame rate
   int clock_window = 2000;       // encoder frames in the clock fit (2 s at 1 kHz)
   int clock_reset_ms = 200;      // drive time jumping by more than this restarts the fit
+  int clock_min_delay_us = 150;  // shortest latch-to-reception delay (frame on the bus + drive)
   double index_tolerance_deg = 1.0;  // index pulse vs. encoder zero, beyond: counted, logged
 
   template <class V>
@@ -261,6 +262,7 @@ struct ScanDriveConfig {
     v.field("rate_hz", rate_hz, Range<int>{10, 10000});
     v.field("clock_window", clock_window, Range<int>{16, 65536});
     v.field("clock_reset_ms", clock_reset_ms, Range<int>{1, 60000});
+    v.field("clock_min_delay_us", clock_min_delay_us, Range<int>{0, 100000});
     v.field("index_tolerance_deg", index_tolerance_deg, Range<double>{0.01, 180.0});
   }
 };

@@ -6,18 +6,23 @@
 #include <atomic>
 #include <memory>
 #include <mutex>
+#include <shared_mutex>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "yawscan/config/sections.hpp"
+#include "yawscan/daemon/assembler.hpp"
+#include "yawscan/daemon/can_link.hpp"
 #include "yawscan/daemon/control_server.hpp"
+#include "yawscan/daemon/gpio_link.hpp"
 #include "yawscan/daemon/heartbeat_monitor.hpp"
 #include "yawscan/daemon/lms_link.hpp"
 #include "yawscan/daemon/notifier.hpp"
 #include "yawscan/daemon/rt/log_drain.hpp"
 #include "yawscan/daemon/rt/rt_thread.hpp"
+#include "yawscan/daemon/servo_link.hpp"
 
 namespace yawscan::daemon {
 
@@ -41,6 +46,7 @@ class Daemon {
   bool start();
   void start_pipeline();
   bool stop_pipeline(std::chrono::milliseconds timeout, std::atomic<const char*>* stage = nullptr);
+  nlohmann::json drive_command(const nlohmann::json& request);
   void reload();
   void supervise(core::MonoTime now);
   nlohmann::json handle(const nlohmann::json& request);
@@ -50,7 +56,21 @@ class Daemon {
   config::YawscanConfig config_;
   std::mutex state_mutex_;  // config_, threads_, reload_, stalled_ vs. the control thread
   std::vector<std::unique_ptr<RtThread>> threads_;
-  std::unique_ptr<LmsLink> lms_;  // the scanner; its rx_step runs on lms_rx
+  // The devices and the assembler; they live as long as the pipeline's threads (start_pipeline).
+  struct Devices {
+    std::unique_ptr<LmsLink> lms;      // rx_step on lms_rx
+    std::unique_ptr<CanLink> can;      // rx_step on can_rx
+    std::unique_ptr<GpioLink> gpio;    // rx_step on gpio_rx
+    std::unique_ptr<ServoLink> servo;  // its own poller thread
+    std::unique_ptr<Assembler> assembler;
+    void stop();
+  };
+  Devices devices_;
+  // Held shared by control commands that talk to a device (they may wait on it), exclusively
+  // while the pipeline swaps its devices: a reload never destroys a device in use.
+  std::shared_mutex devices_mutex_;
+  bool lamp_set_ = false;
+  bool lamp_on_ = false;
   LogDrain drain_;
   std::unique_ptr<ControlServer> control_;
   Notifier notifier_;
