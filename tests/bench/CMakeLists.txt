@@ -10,3 +10,7 @@ yawscan_target_options(lms_bench)
 add_executable(clock_bench clock_bench.cpp)
 target_link_libraries(clock_bench PRIVATE yawscan_core benchmark::benchmark)
 yawscan_target_options(clock_bench)
+
+add_executable(can_bench can_bench.cpp)
+target_link_libraries(can_bench PRIVATE yawscan_daemon yawscan_drivers benchmark::benchmark)
+yawscan_target_options(can_bench)

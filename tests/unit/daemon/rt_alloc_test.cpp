@@ -5,14 +5,23 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <thread>
 
+#include "yawscan/daemon/assembler.hpp"
+#include "yawscan/daemon/can_link.hpp"
+#include "yawscan/daemon/rt/clock.hpp"
 #include "yawscan/daemon/rt/periodic_loop.hpp"
 #include "yawscan/daemon/rt/rt_log.hpp"
 #include "yawscan/daemon/rt/spsc_ring.hpp"
+#include "yawscan/drivers/can/base_frames.hpp"
+#include "yawscan/drivers/can/scan_drive_frames.hpp"
+#include "yawscan/drivers/can/user_can_wire.hpp"
+#include "yawscan/drivers/local_socket.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
-int* volatile g_escape = nullptr;  // keeps the optimiser from eliding the probe allocation
+thread_local long t_allocations = 0;  // this thread's: other threads (sessions) may allocate
+int* volatile g_escape = nullptr;     // keeps the optimiser from eliding the probe allocation
 }  // namespace
 
 // The replacements pair malloc with free; g++ cannot see that and warns about the pairing.
@@ -20,12 +29,14 @@ int* volatile g_escape = nullptr;  // keeps the optimiser from eliding the probe
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
+  ++t_allocations;
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n) { return operator new(n); }
 void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
+  ++t_allocations;
   return std::malloc(n ? n : 1);
 }
 void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
@@ -49,6 +60,14 @@ long allocations_in(F&& f) {
   const long before = g_allocations.load();
   f();
   return g_allocations.load() - before;
+}
+
+// Counts allocations made by `f` on the calling thread only.
+template <class F>
+long allocations_on_this_thread_in(F&& f) {
+  const long before = t_allocations;
+  f();
+  return t_allocations - before;
 }
 
 TEST(RtAllocation, CountingOperatorNewSeesAllocations) {
@@ -98,6 +117,65 @@ TEST(RtAllocation, PeriodicLoopAllocatesNothing) {
   });
   EXPECT_EQ(n, 0);
   EXPECT_EQ(cycles, 20);
+}
+
+TEST(RtAllocation, CanRxStepAndAssemblerStepAllocateNothing) {
+  namespace can = drivers::can;
+  const std::string bus = "alloc-" + std::to_string(::getpid());
+  auto hub = drivers::LocalHub::open(can::user_can_address(bus));
+  ASSERT_TRUE(hub) << hub.error().message;
+  config::YawscanConfig c;
+  c.can.backend = config::CanBackend::kUser;
+  c.can.interface = bus;
+  CanLink link(c.can, c.scan_drive, c.base);
+  Assembler assembler(c, &link, nullptr);
+  link.start();
+  for (int i = 0; i < 500 && hub->peers() == 0; ++i)
+    hub->poll_once(std::chrono::milliseconds(10), {});
+  ASSERT_EQ(hub->peers(), 1u);
+  for (int i = 0; i < 500 && link.status()["state"] != "open"; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling a condition
+  }
+  ASSERT_EQ(link.status()["state"], "open");
+  RtLog log(256);
+  // Every kind, a malformed frame, an unknown id, sequence gaps, a wheel-counter wrap.
+  auto send = [&](const can_frame& f) { hub->broadcast(can::pack_user_can(f, mono_now())); };
+  // Sent in bursts that fit a node's socket queue (~270 messages), each read by a few cycles.
+  std::uint64_t sent = 0;
+  long n = 0;
+  auto cycles = [&](int count) {
+    for (int k = 0; k < count; ++k) {
+      n += allocations_on_this_thread_in([&] {
+        link.rx_step(mono_now(), log);
+        assembler.step(mono_now(), log);
+      });
+    }
+  };
+  for (std::uint32_t i = 0; i < 300; ++i) {
+    const auto seq = static_cast<std::uint8_t>(i % 7 == 0 ? i + 1 : i);
+    send(can::encode(can::EncoderFrame{static_cast<std::uint16_t>(i * 40), i * 1000, seq, 3},
+                     static_cast<std::uint32_t>(c.scan_drive.encoder_id)));
+    send(can::encode(can::WheelsFrame{0xFFFF00 + i * 3, i, seq, 1},
+                     static_cast<std::uint32_t>(c.base.wheels_id)));
+    send(can::encode(can::GyroFrame{1000, seq, 1}, static_cast<std::uint32_t>(c.base.gyro_id)));
+    sent += 3;
+    if (i % 20 == 19) cycles(3);
+  }
+  send(can::encode(can::GyroFrame{}, 0x7AB));
+  can_frame bad = can::encode(can::GyroFrame{}, static_cast<std::uint32_t>(c.base.gyro_id));
+  bad.len = 3;
+  send(bad);
+  cycles(3);
+  ASSERT_EQ(hub->dropped(), 0u);
+  EXPECT_EQ(n, 0);
+  const nlohmann::json s = link.status();
+  EXPECT_EQ(s["frames"]["drive"]["frames"].get<std::uint64_t>() +
+                s["frames"]["wheels"]["frames"].get<std::uint64_t>() +
+                s["frames"]["gyro"]["frames"].get<std::uint64_t>(),
+            sent);
+  EXPECT_GT(s["frames"]["drive"]["lost"].get<int>(), 0);
+  EXPECT_GT(assembler.status(mono_now())["odometry"]["wheel_samples"].get<int>(), 0);
+  link.stop();
 }
 
 }  // namespace
