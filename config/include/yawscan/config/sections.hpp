@@ -209,16 +209,16 @@ constexpr const auto& enum_names(Parity) { return kParityNames; }
 struct ServoConfig {
   bool enabled = true;
   ModbusTransport transport = ModbusTransport::kRtu;
-  std::string host = "127.0.0.1";  // tcp
-  int port = 502;                  // tcp
+  std::string host = "127.0.0.1";         // tcp
+  int port = 502;                         // tcp
   std::string device = "/dev/scandrive";  // rtu: the RS-485 adapter
   int baud = 115200;                      // rtu
   Parity parity = Parity::kEven;          // rtu, 8 data bits, 1 stop bit
   int slave_id = 1;
-  int poll_ms = 100;         // status poll period
-  int timeout_ms = 100;      // per request
-  int retries = 2;           // extra tries per request before the amplifier counts as lost
-  int reconnect_ms = 1000;   // retry period while it is lost
+  int poll_ms = 100;        // status poll period
+  int timeout_ms = 100;     // per request
+  int retries = 2;          // extra tries per request before the amplifier counts as lost
+  int reconnect_ms = 1000;  // retry period while it is lost
   bool enable_on_start = true;
   double speed_deg_s = 90.0;  // set point written at start (the scanning speed)
   double max_speed_deg_s = 360.0;
@@ -246,12 +246,12 @@ struct ServoConfig {
 // The scanDrive: its encoder frames on CAN and the alignment of its clock.
 struct ScanDriveConfig {
   int encoder_id = 0x181;
-  int ticks_per_rev = 16384;     // encoder counts per drive revolution
-  double zero_offset_deg = 0.0;  // drive angle at encoder count 0
-  int rate_hz = 1000;            // nominal encoder frame rate
-  int clock_window = 2000;       // encoder frames in the clock fit (2 s at 1 kHz)
-  int clock_reset_ms = 200;      // drive time jumping by more than this restarts the fit
-  int clock_min_delay_us = 150;  // shortest latch-to-reception delay (frame on the bus + drive)
+  int ticks_per_rev = 16384;         // encoder counts per drive revolution
+  double zero_offset_deg = 0.0;      // drive angle at encoder count 0
+  int rate_hz = 1000;                // nominal encoder frame rate
+  int clock_window = 2000;           // encoder frames in the clock fit (2 s at 1 kHz)
+  int clock_reset_ms = 200;          // drive time jumping by more than this restarts the fit
+  int clock_min_delay_us = 150;      // shortest latch-to-reception delay (frame on the bus + drive)
   double index_tolerance_deg = 1.0;  // index pulse vs. encoder zero, beyond: counted, logged
 
   template <class V>
