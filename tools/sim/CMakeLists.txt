@@ -5,6 +5,7 @@ yawscan_library(yawscan_sim
     src/can_hub.cpp src/scan_drive_sim.cpp src/base_sim.cpp src/sim_robot.cpp
     src/servo_amplifier.cpp src/modbus_servo_server.cpp
     src/sim_gpio_chip.cpp
+    src/world/mesh.cpp src/world/ray_caster.cpp src/world/beam_model.cpp
   PUBLIC_DEPS yawscan_drivers
   PRIVATE_DEPS PkgConfig::MODBUS)
 
