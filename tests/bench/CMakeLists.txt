@@ -14,3 +14,7 @@ yawscan_target_options(clock_bench)
 add_executable(can_bench can_bench.cpp)
 target_link_libraries(can_bench PRIVATE yawscan_daemon yawscan_drivers benchmark::benchmark)
 yawscan_target_options(can_bench)
+
+add_executable(raycast_bench raycast_bench.cpp)
+target_link_libraries(raycast_bench PRIVATE yawscan_sim benchmark::benchmark)
+yawscan_target_options(raycast_bench)

@@ -30,4 +30,8 @@ if(NOT YAWSCAN_CORE_ONLY)
     SOURCES sim/lms_device_test.cpp sim/servo_amplifier_test.cpp sim/can_hub_test.cpp
             sim/mesh_test.cpp sim/ray_caster_test.cpp sim/beam_model_test.cpp
     LIBS yawscan_sim LABEL unit)
+  # Its own binary: it replaces the global operator new to count allocations.
+  yawscan_test(sim_alloc_tests
+    SOURCES sim/ray_caster_alloc_test.cpp
+    LIBS yawscan_sim LABEL unit)
 endif()
