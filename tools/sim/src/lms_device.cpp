@@ -276,7 +276,8 @@ Bytes LmsDevice::build_scan(double start_s, bool partial, std::uint8_t partial_i
     const double local = angles[i] - variant_.start_deg();
     const int rev = partial ? 0 : static_cast<int>(std::lround(std::fmod(local, 1.0) * k)) % k;
     const double t = start_s + rev * period + (angles[i] / 360.0) * period;
-    const auto r = scene_.range(t, angles[i], config_.max_range_m);
+    const auto echo = scene_.echo(t, angles[i], config_.max_range_m);
+    const auto r = echo ? std::optional<double>(echo->range_m) : std::nullopt;
     Value v;
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const double roll =
@@ -289,6 +290,12 @@ Bytes LmsDevice::build_scan(double start_s, bool partial, std::uint8_t partial_i
       v.invalid = Invalid::kBeyondMax;
     } else {
       v.distance = static_cast<std::uint16_t>(std::lround(*r / unit));
+      // Reflectivity levels where the mode has them (8, 4 or 2); encode_value keeps the bits.
+      const int levels = mode == MeasuringMode::k8mReflectivity8    ? 8
+                         : mode == MeasuringMode::k16mReflectivity4 ? 4
+                                                                    : 2;
+      v.reflectivity = static_cast<std::uint8_t>(
+          std::clamp(static_cast<int>(echo->intensity * levels), 0, levels - 1));
     }
     const std::uint16_t word = encode_value(v, mode);
     data[2 + 2 * i] = static_cast<std::uint8_t>(word & 0xFF);

@@ -7,6 +7,12 @@
 
 namespace yawscan::sim {
 
+// One beam's echo: its range and how bright it came back (0..1).
+struct LmsEcho {
+  double range_m = 0.0;
+  double intensity = 0.5;
+};
+
 class LmsScene {
  public:
   virtual ~LmsScene() = default;
@@ -14,6 +20,12 @@ class LmsScene {
   // at `time_s`; nullopt when nothing returns within `max_range_m`.
   virtual std::optional<double> range(double time_s, double angle_deg,
                                       double max_range_m) const = 0;
+  // The echo with its intensity (sent in the measuring modes that carry reflectivity bits).
+  // Scenes without a reflectivity model answer range() at a mid intensity.
+  virtual std::optional<LmsEcho> echo(double time_s, double angle_deg, double max_range_m) const {
+    const auto r = range(time_s, angle_deg, max_range_m);
+    return r ? std::optional<LmsEcho>(LmsEcho{*r, 0.5}) : std::nullopt;
+  }
 };
 
 // A rectangular room around the scanner: walls at `left_m`, `right_m` (sideways, angle 0 is to
