@@ -1,0 +1,265 @@
+// yawscanctl demo: the product on the simulated robot in one command. Starts yawscan-sim on a
+// world and yawscand against it, lets the robot drive its scripted route, shows progress, and
+// leaves in the output folder what the daemon produced (its configuration, log, telemetry and
+// final status, and a comparison of its dead reckoning with the truth) beside the run's
+// ground_truth/.
+#include <signal.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <thread>
+
+#include "child_process.hpp"
+#include "commands.hpp"
+#include "yawscan/config/loader.hpp"
+#include "yawscan/daemon/control_protocol.hpp"
+#include "yawscan/drivers/file_io.hpp"
+
+namespace yawscan::tools {
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+struct DemoOptions {
+  std::string world = "office";
+  std::string mode = "drive";
+  std::string out = "yawscan-demo";
+  double duration_s = 0.0;  // 0: until the route is done (at most max_s)
+  double max_s = 600.0;
+  std::uint32_t seed = 1;
+};
+
+volatile sig_atomic_t g_interrupted = 0;
+
+std::string find_program(const std::string& name, std::initializer_list<const char*> subdirs) {
+  const std::string here = executable_dir();
+  for (const char* sub : subdirs) {
+    const fs::path p = fs::path(here) / sub / name;
+    if (fs::exists(p)) return fs::weakly_canonical(p).string();
+  }
+  return name;  // on PATH (installed)
+}
+
+// The last complete JSON line of a file that a child appends to.
+nlohmann::json last_json_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.front() == '{' && line.back() == '}') last = line;
+  }
+  return last.empty() ? nlohmann::json() : nlohmann::json::parse(last, nullptr, false);
+}
+
+nlohmann::json first_json_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  if (std::getline(in, line) && !line.empty() && line.back() == '}') {
+    return nlohmann::json::parse(line, nullptr, false);
+  }
+  return nlohmann::json();
+}
+
+double num(const nlohmann::json& j, const nlohmann::json::json_pointer& p) {
+  return j.contains(p) && j[p].is_number() ? j[p].get<double>() : std::nan("");
+}
+
+int fail(const std::string& why) {
+  std::fprintf(stderr, "yawscanctl demo: %s\n", why.c_str());
+  return kFailure;
+}
+
+int run_demo(const DemoOptions& o) {
+  if (o.mode != "drive") {
+    std::fprintf(stderr,
+                 "yawscanctl demo: mode '%s' arrives with the %s issue; 'drive' runs today\n",
+                 o.mode.c_str(), o.mode == "map2d" ? "2D mapping" : "autonomous reconstruction");
+    return kUsage;
+  }
+  const fs::path out = fs::absolute(o.out);
+  std::error_code ec;
+  fs::create_directories(out / "run", ec);
+  if (ec) return fail("cannot create " + out.string() + ": " + ec.message());
+  const std::string sim_bin = find_program("yawscan-sim", {"sim", "../tools/sim", "."});
+  const std::string daemon_bin = find_program("yawscand", {"../daemon", "."});
+
+  ::signal(SIGINT, [](int) { g_interrupted = 1; });
+  ::signal(SIGTERM, [](int) { g_interrupted = 1; });
+
+  // 1. The simulator: its endpoints on its first line, then a status line a second.
+  std::printf("demo: world '%s', mode %s, output %s\n", o.world.c_str(), o.mode.c_str(),
+              out.c_str());
+  std::vector<std::string> sim_args{
+      sim_bin, "--world",    o.world,          "--seed", std::to_string(o.seed),
+      "--out", out.string(), "--status-every", "1",      "--route-delay",
+      "3"};
+  if (o.duration_s > 0) {
+    sim_args.push_back("--duration");
+    sim_args.push_back(std::to_string(o.duration_s));
+  }
+  const std::string sim_out = (out / "sim.jsonl").string();
+  auto sim = ChildProcess::spawn(sim_args, sim_out, (out / "sim.log").string());
+  if (!sim) return fail(sim.error().message);
+  nlohmann::json endpoints;
+  for (int i = 0; i < 300 && endpoints.is_null(); ++i) {
+    if (!sim->running()) break;
+    std::this_thread::sleep_for(100ms);  // polling for the simulator's first line
+    endpoints = first_json_line(sim_out);
+  }
+  if (!endpoints.is_object() || !endpoints.contains("lms")) {
+    return fail("yawscan-sim did not start (see " + (out / "sim.log").string() + ")");
+  }
+  std::printf("demo: simulator up: LMS on %s, CAN bus '%s', Modbus %s, GPIO chip '%s'\n",
+              endpoints.value("lms", "?").c_str(), endpoints.value("can_bus", "?").c_str(),
+              endpoints.value("modbus", "?").c_str(), endpoints.value("gpio_chip", "?").c_str());
+
+  // 2. The daemon, configured for the simulator.
+  config::YawscanConfig c;
+  const std::string socket = (out / "run" / "control.sock").string();
+  c.daemon.control_socket = socket;
+  c.lms.device = endpoints.value("lms", "");
+  c.can.backend = config::CanBackend::kUser;
+  c.can.interface = endpoints.value("can_bus", "sim");
+  c.gpio.backend = config::GpioBackend::kUser;
+  c.gpio.chip = endpoints.value("gpio_chip", "sim");
+  const std::string modbus = endpoints.value("modbus", "127.0.0.1:502");
+  c.servo.transport = config::ModbusTransport::kTcp;
+  c.servo.host = modbus.substr(0, modbus.rfind(':'));
+  c.servo.port = std::stoi(modbus.substr(modbus.rfind(':') + 1));
+  c.servo.speed_deg_s = 75.0;  // 1 deg per scan line at 75 Hz: a 4.8 s yawing scan (paper 001)
+  const std::string config_path = (out / "yawscand.yaml").string();
+  if (auto ok = drivers::write_file_atomic(config_path, config::to_yaml(c)); !ok) {
+    return fail(ok.error().message);
+  }
+  auto daemon =
+      ChildProcess::spawn({daemon_bin, "--config", config_path}, (out / "yawscand.out").string(),
+                          (out / "yawscand.log").string());
+  if (!daemon) return fail(daemon.error().message);
+  nlohmann::json status;
+  for (int i = 0; i < 300; ++i) {
+    if (!daemon->running()) break;
+    auto r = daemon::control_call(socket, {{"cmd", "status"}}, 1000ms);
+    if (r && r->value("ok", false)) {
+      status = *r;
+      break;
+    }
+    std::this_thread::sleep_for(100ms);  // polling for the daemon's control socket
+  }
+  if (status.is_null()) {
+    return fail("yawscand did not start (see " + (out / "yawscand.log").string() + ")");
+  }
+  std::printf("demo: yawscand %s up (pid %d); driving the route\n",
+              status.value("version", "?").c_str(), daemon->pid());
+
+  // 3. Run: telemetry every 0.5 s, progress every 2 s, until the route is done.
+  std::ofstream telemetry(out / "telemetry.csv");
+  telemetry << "t_s,lms_scans,drive_deg,drive_deg_s,clock_locked,odom_x_m,odom_y_m,odom_yaw_deg,"
+               "odom_distance_m,drive_hz,wheels_hz,gyro_hz\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  nlohmann::json truth;
+  int tick = 0;
+  using P = nlohmann::json::json_pointer;
+  for (;;) {
+    std::this_thread::sleep_for(500ms);
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (auto r = daemon::control_call(socket, {{"cmd", "status"}}, 1000ms); r && (*r)["ok"] == true)
+      status = *r;
+    truth = last_json_line(sim_out);
+    char row[512];
+    std::snprintf(
+        row, sizeof row, "%.2f,%.0f,%.3f,%.2f,%d,%.4f,%.4f,%.3f,%.3f,%.1f,%.1f,%.1f\n", t,
+        num(status, P("/devices/lms/scans")), num(status, P("/assembler/drive/angle_deg")),
+        num(status, P("/assembler/drive/speed_deg_s")),
+        status.contains(P("/assembler/drive/clock/locked")) &&
+            status[P("/assembler/drive/clock/locked")] == true,
+        num(status, P("/assembler/odometry/x_m")), num(status, P("/assembler/odometry/y_m")),
+        num(status, P("/assembler/odometry/yaw_deg")),
+        num(status, P("/assembler/odometry/distance_m")),
+        num(status, P("/devices/can/frames/drive/rate_hz")),
+        num(status, P("/devices/can/frames/wheels/rate_hz")),
+        num(status, P("/devices/can/frames/gyro/rate_hz")));
+    telemetry << row << std::flush;
+    if (++tick % 4 == 0) {
+      std::printf(
+          "demo: %5.0f s  route %3.0f%%  LMS scans %6.0f  drive %5.1f deg/s (%s)  "
+          "odometry %.2f m driven\n",
+          t, 100.0 * num(truth, P("/route/progress")), num(status, P("/devices/lms/scans")),
+          num(status, P("/assembler/drive/speed_deg_s")),
+          status.contains(P("/assembler/drive/clock/locked")) &&
+                  status[P("/assembler/drive/clock/locked")] == true
+              ? "clock locked"
+              : "aligning clock",
+          num(status, P("/assembler/odometry/distance_m")));
+      std::fflush(stdout);
+    }
+    const bool route_done = truth.contains(P("/route/done")) && truth[P("/route/done")] == true;
+    if (route_done || !sim->running() || !daemon->running() || g_interrupted || t > o.max_s) break;
+  }
+
+  // 4. Stop both; the simulator writes the ground truth as it stops.
+  (void)drivers::write_file_atomic((out / "status.json").string(), status.dump(2) + "\n");
+  daemon->signal(SIGTERM);
+  const auto daemon_exit = daemon->wait_exit(10s);
+  sim->signal(SIGTERM);
+  const auto sim_exit = sim->wait_exit(30s);
+  truth = last_json_line(sim_out);
+
+  // The daemon's dead reckoning starts at the route's start pose: compare in that frame.
+  const double x = num(status, P("/assembler/odometry/x_m"));
+  const double y = num(status, P("/assembler/odometry/y_m"));
+  const double sx = num(endpoints, P("/start/x_m")), sy = num(endpoints, P("/start/y_m"));
+  const double syaw = num(endpoints, P("/start/yaw_deg")) * std::numbers::pi / 180.0;
+  const double wx = sx + std::cos(syaw) * x - std::sin(syaw) * y;
+  const double wy = sy + std::sin(syaw) * x + std::cos(syaw) * y;
+  const double ex = wx - num(truth, P("/truth/x_m")), ey = wy - num(truth, P("/truth/y_m"));
+  nlohmann::json summary = {
+      {"world", o.world},
+      {"duration_s", num(truth, P("/t_s"))},
+      {"route_done", truth.contains(P("/route/done")) && truth[P("/route/done")] == true},
+      {"lms_scans", num(status, P("/devices/lms/scans"))},
+      {"distance_m", num(status, P("/assembler/odometry/distance_m"))},
+      {"odometry_end_error_m", std::hypot(ex, ey)},
+      {"daemon_exit", daemon_exit ? nlohmann::json(*daemon_exit) : nlohmann::json(nullptr)},
+      {"simulator_exit", sim_exit ? nlohmann::json(*sim_exit) : nlohmann::json(nullptr)},
+  };
+  (void)drivers::write_file_atomic((out / "summary.json").string(), summary.dump(2) + "\n");
+  std::printf(
+      "demo: done after %.0f s: %.0f LMS scans, %.2f m driven, dead reckoning %.3f m off "
+      "the truth at the end\n",
+      num(truth, P("/t_s")), num(status, P("/devices/lms/scans")),
+      num(status, P("/assembler/odometry/distance_m")), std::hypot(ex, ey));
+  std::printf(
+      "demo: results in %s: summary.json, status.json, telemetry.csv, yawscand.yaml, "
+      "yawscand.log, sim.jsonl; ground truth in %s\n",
+      out.c_str(), endpoints.value("ground_truth", "?").c_str());
+  const bool ok = daemon_exit == 0 && sim_exit == 0 && !g_interrupted;
+  return ok ? kOk : kFailure;
+}
+
+}  // namespace
+
+void add_demo_command(CLI::App& app, Action& action) {
+  static DemoOptions opts;
+  CLI::App* demo = app.add_subcommand(
+      "demo", "run the product on the simulated robot: yawscan-sim and yawscand, one command");
+  demo->add_option("--world", opts.world,
+                   "a shipped world (box, corridor, office, bakery) or a file")
+      ->capture_default_str();
+  demo->add_option("--mode", opts.mode, "drive (scan while driving the route); map2d, reconstruct")
+      ->check(CLI::IsMember({"drive", "map2d", "reconstruct"}))
+      ->capture_default_str();
+  demo->add_option("--out", opts.out, "output folder (created)")->capture_default_str();
+  demo->add_option("--duration", opts.duration_s,
+                   "stop after S seconds (default: the route's end)");
+  demo->add_option("--seed", opts.seed, "the simulator's seed")->capture_default_str();
+  demo->callback([&action] { action = [] { return run_demo(opts); }; });
+}
+
+}  // namespace yawscan::tools
