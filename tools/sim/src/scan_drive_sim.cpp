@@ -128,17 +128,23 @@ std::optional<double> ScanDriveSim::angle_at(core::MonoTime t) const {
   if (history_count_ < 2) return std::nullopt;
   const std::size_t n = history_.size();
   const std::size_t oldest = (history_head_ + n - history_count_) % n;
-  for (std::size_t k = 0; k + 1 < history_count_; ++k) {
-    const Sample& a = history_[(oldest + k) % n];
-    const Sample& b = history_[(oldest + k + 1) % n];
-    if (a.t <= t && t <= b.t) {
-      const double f = b.t == a.t ? 0.0
-                                  : static_cast<double>((t - a.t).count()) /
-                                        static_cast<double>((b.t - a.t).count());
-      return a.angle_deg + f * (b.angle_deg - a.angle_deg);
+  const auto at = [&](std::size_t k) -> const Sample& { return history_[(oldest + k) % n]; };
+  if (t < at(0).t || t > at(history_count_ - 1).t) return std::nullopt;
+  std::size_t lo = 0, hi = history_count_ - 1;  // the first sample at or after t
+  while (lo < hi) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (at(mid).t < t) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
     }
   }
-  return std::nullopt;
+  const Sample& b = at(lo);
+  if (lo == 0 || b.t == t) return b.angle_deg;
+  const Sample& a = at(lo - 1);
+  const double f =
+      static_cast<double>((t - a.t).count()) / static_cast<double>((b.t - a.t).count());
+  return a.angle_deg + f * (b.angle_deg - a.angle_deg);
 }
 
 ScanDriveSim::Counters ScanDriveSim::counters() const {
