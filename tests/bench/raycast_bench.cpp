@@ -13,6 +13,7 @@
 
 #include "yawscan/sim/world/beam_model.hpp"
 #include "yawscan/sim/world/ray_caster.hpp"
+#include "yawscan/sim/world/world_loader.hpp"
 
 namespace yawscan::sim::world {
 namespace {
@@ -136,15 +137,18 @@ struct Fan {
   Vector3d across;             // the fan plane's normal: where the neighbouring beam lies
 };
 
-// Random scanner poses inside the building; vertical fans (the yawing pattern: the fan turns about
-// z) or horizontal ones (a plain 2D scan).
-std::vector<Fan> fans(bool vertical, std::size_t count) {
+// Random scanner poses inside the building (inside `bounds`); vertical fans (the yawing pattern:
+// the fan turns about z) or horizontal ones (a plain 2D scan).
+std::vector<Fan> fans(bool vertical, std::size_t count,
+                      const Bounds2d& bounds = {{0.5, 0.5}, {19.5, 14.5}}) {
   std::mt19937_64 rng(17);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Fan> out;
+  const Vector2d size = bounds.max - bounds.min;
   for (std::size_t f = 0; f < count; ++f) {
     Fan fan;
-    fan.origin = Vector3d(0.5 + 19 * u(rng), 0.5 + 14 * u(rng), 0.6);
+    fan.origin =
+        Vector3d(bounds.min.x() + size.x() * u(rng), bounds.min.y() + size.y() * u(rng), 0.6);
     const double yaw = 2 * std::numbers::pi * u(rng);
     const Vector3d forward(std::cos(yaw), std::sin(yaw), 0.0);
     const Vector3d side = vertical ? Vector3d::UnitZ() : Vector3d(-forward.y(), forward.x(), 0.0);
@@ -158,9 +162,8 @@ std::vector<Fan> fans(bool vertical, std::size_t count) {
   return out;
 }
 
-void run_cast(benchmark::State& state, bool vertical, bool brute) {
-  const RayCaster& caster = bench_caster();
-  const std::vector<Fan> set = fans(vertical, 512);
+void run_fans(benchmark::State& state, const RayCaster& caster, const std::vector<Fan>& set,
+              bool brute) {
   std::size_t f = 0;
   double t = 0.0;
   std::int64_t rays = 0;
@@ -183,6 +186,10 @@ void run_cast(benchmark::State& state, bool vertical, bool brute) {
   state.counters["hit_fraction"] = rays ? static_cast<double>(hits) / static_cast<double>(rays) : 0;
   state.counters["x_realtime"] =
       benchmark::Counter(static_cast<double>(rays) / 13575.0, benchmark::Counter::kIsRate);
+}
+
+void run_cast(benchmark::State& state, bool vertical, bool brute) {
+  run_fans(state, bench_caster(), fans(vertical, 512), brute);
 }
 
 void BM_CastVerticalFans(benchmark::State& state) { run_cast(state, true, false); }
@@ -218,6 +225,20 @@ void BM_BuildOfficeCaster(benchmark::State& state) {
     benchmark::DoNotOptimize(c.node_count());
   }
 }
+
+// A shipped world (config/worlds), vertical fans from random poses 1 m inside its bounds.
+void BM_CastShippedWorld(benchmark::State& state, const char* name) {
+  const auto world = load_named_world(name);
+  if (!world) {
+    state.SkipWithError(world.error().message.c_str());
+    return;
+  }
+  const RayCaster caster(*world);
+  const Bounds2d b = world_bounds(*world, -1.0);
+  run_fans(state, caster, fans(true, 512, b), false);
+}
+BENCHMARK_CAPTURE(BM_CastShippedWorld, office, "office");
+BENCHMARK_CAPTURE(BM_CastShippedWorld, bakery, "bakery");
 
 BENCHMARK(BM_CastVerticalFans);
 BENCHMARK(BM_CastHorizontalFans);
