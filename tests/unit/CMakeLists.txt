@@ -29,6 +29,7 @@ if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(sim_unit_tests
     SOURCES sim/lms_device_test.cpp sim/servo_amplifier_test.cpp sim/can_hub_test.cpp
             sim/mesh_test.cpp sim/ray_caster_test.cpp sim/beam_model_test.cpp
+            sim/route_follower_test.cpp sim/base_model_test.cpp sim/base_sim_test.cpp
     LIBS yawscan_sim LABEL unit)
   # Its own binary: it replaces the global operator new to count allocations.
   yawscan_test(sim_alloc_tests

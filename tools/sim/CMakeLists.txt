@@ -2,7 +2,8 @@
 # transport-free; the pty runners put it on the wire at the real byte timing.
 yawscan_library(yawscan_sim
   SOURCES src/lms_scene.cpp src/lms_device.cpp src/lms_pty.cpp
-    src/can_hub.cpp src/scan_drive_sim.cpp src/base_sim.cpp src/sim_robot.cpp
+    src/can_hub.cpp src/scan_drive_sim.cpp src/base_sim.cpp src/base_model.cpp
+    src/route_follower.cpp src/sim_robot.cpp
     src/servo_amplifier.cpp src/modbus_servo_server.cpp
     src/sim_gpio_chip.cpp
     src/world/mesh.cpp src/world/ray_caster.cpp src/world/beam_model.cpp

@@ -1,52 +1,39 @@
-// The simulated robot base (ATRV-like skid steer) on the CAN hub: follows velocity commands with
-// limited acceleration, stops when commands stop for command_timeout (the heartbeat) or on an
-// emergency stop (latched until released), integrates its true pose, and publishes wheel counts,
-// gyro yaw rate (with bias and noise), inclinometer and sonar at their rates.
+// The simulated robot base (ATRV-like skid steer) on the CAN hub: in kCommands mode it follows
+// velocity commands, stopping when they stop for command_timeout (the heartbeat); in kScripted
+// mode it drives its route itself; an emergency stop (latched until released) stops it in both.
+// BaseModel (base_model.hpp) moves it over the floor at a fixed 1 kHz tick with the odometry
+// error model; it publishes wheel counts, gyro, inclinometer and sonar at their rates and keeps
+// a history of its true 3D pose and the record of every odometry error applied.
 #pragma once
 
 #include <atomic>
+#include <memory>
 #include <mutex>
-#include <random>
+#include <optional>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "yawscan/core/time.hpp"
+#include "yawscan/sim/base_model.hpp"
 #include "yawscan/sim/can_hub.hpp"
+#include "yawscan/sim/route_follower.hpp"
 
 namespace yawscan::sim {
-
-struct BaseSimConfig {
-  std::uint32_t wheels_id = 0x201, gyro_id = 0x202, incline_id = 0x203, sonar_id = 0x204;
-  std::uint32_t command_id = 0x101, estop_id = 0x080;
-  double wheels_hz = 100.0, gyro_hz = 200.0, incline_hz = 20.0, sonar_hz = 10.0;
-  double ticks_per_metre = 10000.0;
-  double track_m = 0.6;
-  double command_timeout_s = 0.25;
-  double max_accel_m_s2 = 1.0;
-  double max_yaw_accel_rad_s2 = 3.0;
-  double gyro_bias_rad_s = 0.002;
-  double gyro_noise_rad_s = 0.001;
-  double incline_noise_rad = 0.0005;
-  double room_half_x_m = 5.0;  // sonar sees a rectangular room centred on the start
-  double room_half_y_m = 4.0;
-  int sonars = 8;  // evenly spaced around the base, the first straight ahead
-  std::uint32_t seed = 2;
-};
-
-struct BasePose {
-  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
-  double v_m_s = 0.0, omega_rad_s = 0.0;
-  double left_m = 0.0, right_m = 0.0;  // distance each side travelled
-};
 
 class BaseSim {
  public:
   struct Counters {
-    std::uint64_t commands = 0;
+    std::uint64_t commands = 0;  // also counted (and ignored) in kScripted mode
     std::uint64_t command_timeouts = 0;
     std::uint64_t estops = 0;
     std::uint64_t frames = 0;
     bool estop_latched = false;
-    bool timed_out = true;  // no command yet
+    bool timed_out = true;                // no command yet
+    std::uint64_t ticks = 0;              // model ticks run (1 kHz)
+    std::uint64_t late_ticks = 0;         // ticks run late to catch up with the clock
+    std::uint64_t waypoints_reached = 0;  // kScripted
+    bool route_done = false;              // kScripted: a non-looping route is finished
   };
 
   BaseSim(BaseSimConfig config, CanHub& hub);  // listens on the hub: construct before hub.start()
@@ -56,21 +43,36 @@ class BaseSim {
   BasePose pose() const;
   Counters counters() const;
 
+  // The true pose at `t`, interpolated in the 1 kHz history (the last config.history_s); none
+  // outside it. Thread-safe.
+  std::optional<BasePose> pose_at(core::MonoTime t) const;
+  // The history after `after`, thinned to at least `spacing` apart (trajectory.csv: call
+  // periodically with the last time returned). Thread-safe.
+  std::vector<TimedBasePose> poses_since(core::MonoTime after,
+                                         core::Nanos spacing = std::chrono::milliseconds(10)) const;
+  BaseModel::Odometry odometry() const;
+  // Every odometry error applied so far, as odometry_errors.csv (docs/worlds.md).
+  std::string odometry_errors_csv() const;
+  std::vector<OdometryErrorRecord> odometry_error_records() const;
+
  private:
   void on_frame(const drivers::can::CanRx& rx);
   void run();
-  void step(core::MonoTime now, double dt);
+  void tick(core::MonoTime now, double dt);
   void publish(core::MonoTime now);
 
   BaseSimConfig config_;
   CanHub& hub_;
-  mutable std::mutex mutex_;  // pose_, commands and counters vs. the hub thread and accessors
-  BasePose pose_;
+  mutable std::mutex mutex_;  // everything below vs. the hub thread and the accessors
+  BaseModel model_;
+  std::unique_ptr<RouteFollower> follower_;  // kScripted
   double cmd_v_ = 0.0, cmd_omega_ = 0.0;
   bool cmd_drive_ = false;
   core::MonoTime last_command_{};
   Counters counters_;
-  std::mt19937 rng_;
+  std::vector<TimedBasePose> history_;  // a ring: history_next_ is the oldest once full
+  std::size_t history_next_ = 0;
+  bool history_full_ = false;
   std::uint8_t wheels_seq_ = 0, gyro_seq_ = 0, incline_seq_ = 0, sonar_seq_ = 0;
   double wheels_due_ = 0, gyro_due_ = 0, incline_due_ = 0, sonar_due_ = 0;  // seconds
   double elapsed_ = 0;
