@@ -30,7 +30,9 @@ if(NOT YAWSCAN_CORE_ONLY)
     SOURCES sim/lms_device_test.cpp sim/servo_amplifier_test.cpp sim/can_hub_test.cpp
             sim/mesh_test.cpp sim/ray_caster_test.cpp sim/beam_model_test.cpp
             sim/route_follower_test.cpp sim/base_model_test.cpp sim/base_sim_test.cpp
-    LIBS yawscan_sim LABEL unit)
+            sim/world_test.cpp sim/world_loader_test.cpp sim/ground_truth_files_test.cpp
+            sim/shipped_worlds_test.cpp
+    LIBS yawscan_sim nlohmann_json::nlohmann_json LABEL unit)
   # Its own binary: it replaces the global operator new to count allocations.
   yawscan_test(sim_alloc_tests
     SOURCES sim/ray_caster_alloc_test.cpp

@@ -6,9 +6,13 @@ yawscan_library(yawscan_sim
     src/route_follower.cpp src/sim_robot.cpp
     src/servo_amplifier.cpp src/modbus_servo_server.cpp
     src/sim_gpio_chip.cpp
+    src/world/world.cpp src/world/world_loader.cpp src/world/ground_truth_files.cpp
     src/world/mesh.cpp src/world/ray_caster.cpp src/world/beam_model.cpp
   PUBLIC_DEPS yawscan_drivers
-  PRIVATE_DEPS PkgConfig::MODBUS)
+  PRIVATE_DEPS PkgConfig::MODBUS yaml-cpp nlohmann_json::nlohmann_json)
+# find_world() looks in the source tree's config/worlds (after $YAWSCAN_WORLDS).
+set_source_files_properties(src/world/world_loader.cpp PROPERTIES
+  COMPILE_DEFINITIONS YAWSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(yawscan-sim-lms src/sim_lms_main.cpp)
 target_link_libraries(yawscan-sim-lms PRIVATE yawscan_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
