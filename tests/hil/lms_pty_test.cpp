@@ -131,6 +131,28 @@ TEST_F(LmsOverPty, StreamsAt500kbaudWithQuarterDegrees) {
   ASSERT_TRUE(host.stop_stream());
 }
 
+TEST_F(LmsOverPty, At500kbaudTheLineKeepsUpWithEveryMirrorRevolution) {
+  // 180 x 1 deg: 372-byte telegrams, 7.4 ms each at 500 kbaud, inside the 13.3 ms revolution:
+  // a real unit sends every one. (The pty once paced a telegram a byte per wake-up once the
+  // sender woke late, and sent 4 % of them.)
+  start_sim();
+  LmsHost host = open_host();
+  const Baud none[] = {Baud::k9600};
+  ASSERT_TRUE(host.find_unit(none));
+  ASSERT_TRUE(host.set_baud(Baud::k500000));
+  ASSERT_TRUE(host.set_variant({180, 100}));
+  ASSERT_TRUE(host.start_stream());
+  const auto before = sim_->counters();
+  expect_exact_scans(host, 150, {180, 100}, Units::kCm);
+  const auto after = sim_->counters();
+  const auto sent = after.scans_sent - before.scans_sent;
+  const auto dropped = after.scans_dropped - before.scans_dropped;
+  std::printf("500 kbaud, 180 x 1: %llu scans sent, %llu dropped\n",
+              static_cast<unsigned long long>(sent), static_cast<unsigned long long>(dropped));
+  EXPECT_LT(dropped, sent / 2) << "the simulated line cannot keep up with the mirror";
+  ASSERT_TRUE(host.stop_stream());
+}
+
 TEST_F(LmsOverPty, StreamsAt9600DroppingScansThatDoNotFit) {
   start_sim();
   LmsHost host = open_host();

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "yawscan/drivers/clock.hpp"
 #include "yawscan/drivers/file_io.hpp"
 #include "yawscan/drivers/serial_port.hpp"
 
@@ -21,11 +22,7 @@ using core::ErrorCode;
 
 namespace {
 
-double now_s() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
+double now_s() { return core::to_seconds(drivers::mono_now().time_since_epoch()); }
 
 double byte_seconds(lms::Baud b) {
   return 10.0 / static_cast<double>(static_cast<std::uint32_t>(b));
@@ -151,8 +148,9 @@ void LmsPty::run() {
         queue.pop_front();
         continue;
       }
-      // An idle line starts now; then every byte whose start time has come goes in one write.
-      if (next_byte_s < now - byte_seconds(wire)) next_byte_s = now;
+      // A telegram on an idle line starts now; then every byte whose start time has come goes in
+      // one write. (Mid-telegram the line is never idle: a late wake-up sends the bytes it owes.)
+      if (p.sent == 0 && next_byte_s < now - byte_seconds(wire)) next_byte_s = now;
       const auto due = static_cast<std::size_t>((now - next_byte_s) / byte_seconds(wire)) + 1;
       const std::size_t n = std::min(due, p.bytes.size() - p.sent);
       ssize_t w = 0;
