@@ -7,6 +7,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "yawscan/drivers/clock.hpp"
 #include "yawscan/drivers/lms/lms_host.hpp"
 #include "yawscan/drivers/lms/lms_timestamps.hpp"
 
@@ -15,12 +16,6 @@ namespace yawscan::tools {
 namespace lms = drivers::lms;
 
 namespace {
-
-core::MonoTime now_mono() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return core::mono_from_ns(static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec);
-}
 
 std::optional<lms::Baud> parse_baud(std::uint32_t b) {
   for (lms::Baud x : {lms::Baud::k9600, lms::Baud::k19200, lms::Baud::k38400, lms::Baud::k500000}) {
@@ -149,8 +144,8 @@ int dump(const LmsOptions& o) {
       host->read_frames(std::chrono::milliseconds(5000 + 2000 * o.count), [&](const lms::Frame& f) {
         lms::Scan scan;
         if (f.command != lms::kScanData || !lms::decode_scan(f, scan)) return false;
-        const lms::ScanTiming t =
-            stamper.stamp(now_mono(), f.raw.size(), host->port().baud(), scan.count, variant);
+        const lms::ScanTiming t = stamper.stamp(drivers::mono_now(), f.raw.size(),
+                                                host->port().baud(), scan.count, variant);
         const double unit_mm = lms::unit_metres(*scan.count.units) * 1000.0;
         nlohmann::json ranges = nlohmann::json::array();
         nlohmann::json flags = nlohmann::json::array();

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "yawscan/drivers/file_io.hpp"
+#include "yawscan/sim/sim_clock.hpp"
 
 namespace yawscan::sim {
 
@@ -23,13 +24,6 @@ using core::ErrorCode;
 namespace mb = drivers::modbus;
 
 namespace {
-
-// tools/sim may read the clock (the simulator is the world's time keeper).
-core::MonoTime sim_now() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return core::mono_from_ns(static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec);
-}
 
 constexpr int kPollMs = 20;  // how quickly stop() is noticed
 
