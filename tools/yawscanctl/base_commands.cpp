@@ -5,16 +5,13 @@
 #include <string>
 
 #include "commands.hpp"
-#include "yawscan/daemon/control_protocol.hpp"
+#include "daemon_call.hpp"
 
 namespace yawscan::tools {
 
 namespace {
 
-struct BaseOptions {
-  std::string socket = "/run/yawscand/control.sock";
-  int timeout_ms = 3000;
-  bool json = false;
+struct BaseOptions : DaemonCallOptions {
   double v_m_s = 0.0;
   double omega_rad_s = 0.0;
 };
@@ -47,16 +44,8 @@ int run(const BaseOptions& o, const std::string& action) {
     request["v_m_s"] = o.v_m_s;
     request["omega_rad_s"] = o.omega_rad_s;
   }
-  auto reply = daemon::control_call(o.socket, request, std::chrono::milliseconds(o.timeout_ms));
-  if (!reply) {
-    std::fprintf(stderr, "yawscanctl base %s: %s\n", action.c_str(), reply.error().message.c_str());
-    return kFailure;
-  }
-  if (!reply->value("ok", false)) {
-    std::fprintf(stderr, "yawscanctl base %s: %s\n", action.c_str(),
-                 reply->value("error", "refused").c_str());
-    return kFailure;
-  }
+  const auto reply = call_daemon(o, request, "base " + action);
+  if (!reply) return kFailure;
   if (o.json) {
     std::printf("%s\n", reply->dump(2).c_str());
   } else if (action == "status") {
@@ -78,11 +67,7 @@ void add_base_commands(CLI::App& app, Action& action) {
   base->require_subcommand(1);
   auto add = [&](const char* name, const char* help) {
     CLI::App* c = base->add_subcommand(name, help);
-    c->add_option("-s,--socket", opts.socket, "the daemon's control socket (daemon.control_socket)")
-        ->capture_default_str();
-    c->add_option("--timeout-ms", opts.timeout_ms, "how long to wait for the reply")
-        ->capture_default_str();
-    c->add_flag("--json", opts.json, "print the daemon's reply as JSON (docs/protocols.md)");
+    add_daemon_options(c, opts);
     c->callback([&action, name] { action = [name] { return run(opts, name); }; });
     return c;
   };

@@ -18,5 +18,6 @@ void add_status_command(CLI::App& app, Action& action);
 void add_lms_commands(CLI::App& app, Action& action);
 void add_drive_commands(CLI::App& app, Action& action);
 void add_base_commands(CLI::App& app, Action& action);
+void add_demo_command(CLI::App& app, Action& action);
 
 }  // namespace yawscan::tools

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   add_lms_commands(app, action);
   add_drive_commands(app, action);
   add_base_commands(app, action);
+  add_demo_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

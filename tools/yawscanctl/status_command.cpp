@@ -3,6 +3,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "daemon_call.hpp"
 #include "yawscan/daemon/control_protocol.hpp"
 
 namespace yawscan::tools {
@@ -143,29 +144,16 @@ void print_human(const nlohmann::json& s) {
 }  // namespace
 
 void add_status_command(CLI::App& app, Action& action) {
-  static std::string socket = "/run/yawscand/control.sock";
-  static bool json = false;
-  static int timeout_ms = 2000;
+  static DaemonCallOptions opts;
+  opts.timeout_ms = 2000;
   CLI::App* status =
       app.add_subcommand("status", "show the running daemon's threads, rings and counters");
-  status->add_option("-s,--socket", socket, "the daemon's control socket (daemon.control_socket)")
-      ->capture_default_str();
-  status->add_flag("--json", json, "print the daemon's reply as JSON (docs/protocols.md)");
-  status->add_option("--timeout-ms", timeout_ms, "how long to wait for the reply")
-      ->capture_default_str();
+  add_daemon_options(status, opts);
   status->callback([&action] {
     action = [] {
-      auto reply =
-          daemon::control_call(socket, {{"cmd", "status"}}, std::chrono::milliseconds(timeout_ms));
-      if (!reply) {
-        std::fprintf(stderr, "yawscanctl status: %s\n", reply.error().message.c_str());
-        return static_cast<int>(kFailure);
-      }
-      if (!reply->value("ok", false)) {
-        std::fprintf(stderr, "yawscanctl status: %s\n", reply->value("error", "refused").c_str());
-        return static_cast<int>(kFailure);
-      }
-      if (json) {
+      const auto reply = call_daemon(opts, {{"cmd", "status"}}, "status");
+      if (!reply) return static_cast<int>(kFailure);
+      if (opts.json) {
         std::printf("%s\n", reply->dump(2).c_str());
       } else {
         print_human(*reply);
