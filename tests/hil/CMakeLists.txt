@@ -27,3 +27,8 @@ yawscan_test(robot_hil_tests
   SOURCES process.cpp robot_hil_test.cpp
   LIBS yawscan_sim nlohmann_json::nlohmann_json LABEL hil)
 add_dependencies(robot_hil_tests yawscand yawscanctl)
+
+yawscan_test(sim_world_hil_tests
+  SOURCES process.cpp sim_world_test.cpp
+  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
+add_dependencies(sim_world_hil_tests yawscand yawscanctl yawscan-sim)

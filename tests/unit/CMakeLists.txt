@@ -1,6 +1,7 @@
 yawscan_test(core_unit_tests
   SOURCES core/latency_histogram_test.cpp core/time_test.cpp core/scan_clock_test.cpp
           core/device_clock_test.cpp core/dead_reckoning_test.cpp
+          core/scanner_geometry_test.cpp
   LIBS yawscan_core LABEL unit)
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests
@@ -32,6 +33,7 @@ if(NOT YAWSCAN_CORE_ONLY)
             sim/route_follower_test.cpp sim/base_model_test.cpp sim/base_sim_test.cpp
             sim/world_test.cpp sim/world_loader_test.cpp sim/ground_truth_files_test.cpp
             sim/shipped_worlds_test.cpp
+            sim/world_scene_test.cpp
     LIBS yawscan_sim nlohmann_json::nlohmann_json LABEL unit)
   # Its own binary: it replaces the global operator new to count allocations.
   yawscan_test(sim_alloc_tests

@@ -8,8 +8,9 @@ yawscan_library(yawscan_sim
     src/sim_gpio_chip.cpp
     src/world/world.cpp src/world/world_loader.cpp src/world/ground_truth_files.cpp
     src/world/mesh.cpp src/world/ray_caster.cpp src/world/beam_model.cpp
-  PUBLIC_DEPS yawscan_drivers
-  PRIVATE_DEPS PkgConfig::MODBUS yaml-cpp nlohmann_json::nlohmann_json)
+    src/world_scene.cpp src/simulation.cpp
+  PUBLIC_DEPS yawscan_drivers nlohmann_json::nlohmann_json
+  PRIVATE_DEPS PkgConfig::MODBUS yaml-cpp)
 # find_world() looks in the source tree's config/worlds (after $YAWSCAN_WORLDS).
 set_source_files_properties(src/world/world_loader.cpp PROPERTIES
   COMPILE_DEFINITIONS YAWSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -21,3 +22,8 @@ yawscan_target_options(yawscan-sim-lms)
 add_executable(yawscan-sim-robot src/sim_robot_main.cpp)
 target_link_libraries(yawscan-sim-robot PRIVATE yawscan_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
 yawscan_target_options(yawscan-sim-robot)
+
+add_executable(yawscan-sim src/sim_main.cpp)
+target_link_libraries(yawscan-sim PRIVATE yawscan_sim CLI11::CLI11)
+yawscan_target_options(yawscan-sim)
+install(TARGETS yawscan-sim RUNTIME DESTINATION bin)
