@@ -94,6 +94,15 @@ TEST(WallsJson, EmptyWorldHasNoWalls) {
   EXPECT_TRUE(doc["walls"].empty());
 }
 
+TEST(WallsJson, NamesThatAreNotUtf8StillGiveValidJson) {
+  World w = two_walls();
+  w.name = "bad\xff\xfe";
+  w.materials[1].name = "\xc3";
+  const json doc = json::parse(walls_json(w));  // found by the fuzzer: this used to throw
+  EXPECT_EQ(doc["world"], "bad\xef\xbf\xbd\xef\xbf\xbd");
+  EXPECT_EQ(doc["walls"][0]["material"], "\xef\xbf\xbd");
+}
+
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;
   std::istringstream in(text);

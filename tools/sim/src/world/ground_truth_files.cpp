@@ -84,7 +84,8 @@ std::string walls_json(const World& world) {
                  {"world", world.name},
                  {"units", "m"},
                  {"walls", walls}};
-  return doc.dump(1) + "\n";
+  // Names come from the file and need not be UTF-8; bad bytes become U+FFFD, never a throw.
+  return doc.dump(1, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
 std::string people_csv(const World& world, double duration_s, double rate_hz) {
