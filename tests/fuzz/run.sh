@@ -6,7 +6,7 @@ build=${1:?fuzz build dir}
 secs=${2:-20}
 here=$(cd "$(dirname "$0")" && pwd)
 status=0
-for target in config control lms gpio can; do
+for target in config control lms gpio can world; do
   bin="$build/tests/fuzz/${target}_fuzz"
   work=$(mktemp -d)
   cp -r "$here/corpus/$target/." "$work/"
