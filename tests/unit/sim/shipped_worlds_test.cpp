@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
+#include <sstream>
 
 #include "yawscan/sim/world/world_loader.hpp"
 
@@ -208,6 +210,26 @@ TEST(RouteClearance, SeesBoxesButNotWhatHangsAbove) {
   EXPECT_EQ(
       route_clearance(room_with(door, "{at: [2, 0.8], size: [0.4, 0.4, 0.5], base_z: 1.5}")).what,
       "wall 0");
+}
+
+TEST(DocsExample, LoadsAndIsDrivable) {
+  std::ifstream in(std::string(YAWSCAN_SOURCE_DIR) + "/docs/worlds.md");
+  std::stringstream doc;
+  doc << in.rdbuf();
+  const std::string text = doc.str();
+  const std::size_t section = text.find("### An example");
+  ASSERT_NE(section, std::string::npos);
+  const std::size_t begin = text.find("```yaml\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const std::size_t end = text.find("```", begin + 8);
+  ASSERT_NE(end, std::string::npos);
+  auto w = load_world_text(text.substr(begin + 8, end - begin - 8), "docs/worlds.md example");
+  ASSERT_TRUE(w) << w.error().message;
+  EXPECT_EQ(w->name, "tiny");
+  EXPECT_EQ(w->boxes.size(), 1u + 5u);  // the box and the table's top and legs
+  EXPECT_DOUBLE_EQ(w->floor_z({5.5, 1.5}), 0.12);
+  const Nearest n = route_clearance(*w);
+  EXPECT_GE(n.distance_m, 0.35) << "segment " << n.segment << " passes " << n.what;
 }
 
 class ShippedWorld : public ::testing::TestWithParam<std::string> {};
