@@ -332,8 +332,14 @@ nlohmann::json ServoLink::command(const std::string& action, double deg_s) {
   // Bounded wait: the poller holds the mutex for at most one request with its retries.
   const auto bound =
       std::chrono::milliseconds((config_.retries + 1) * config_.timeout_ms * 2 + 500);
+  // try_lock() in a short poll rather than try_lock_for(): the latter is pthread_mutex_clocklock,
+  // which GCC 12's ThreadSanitizer does not intercept (it then reports every unlock as bogus).
   std::unique_lock lock(client_mutex_, std::defer_lock);
-  if (!lock.try_lock_for(bound)) {
+  const auto deadline = std::chrono::steady_clock::now() + bound;
+  while (!lock.try_lock() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (!lock.owns_lock()) {
     return refuse("the servo link is busy (no turn within " + std::to_string(bound.count()) +
                   " ms); try again");
   }

@@ -57,7 +57,7 @@ class ServoLink {
   drivers::modbus::ModbusClientConfig client_config_;
   std::string peer_;
 
-  std::timed_mutex client_mutex_;  // client_ and every request on it
+  std::mutex client_mutex_;  // client_ and every request on it
   std::optional<drivers::modbus::ModbusClient> client_;
 
   mutable std::mutex info_mutex_;  // everything below up to the counters
