@@ -11,9 +11,12 @@ yawscan_library(yawscan_sim
     src/world_scene.cpp src/simulation.cpp
   PUBLIC_DEPS yawscan_drivers nlohmann_json::nlohmann_json
   PRIVATE_DEPS PkgConfig::MODBUS yaml-cpp)
-# find_world() looks in the source tree's config/worlds (after $YAWSCAN_WORLDS).
+# find_world() looks in $YAWSCAN_WORLDS, the source tree's config/worlds, then where they install.
+set(YAWSCAN_WORLDS_INSTALL_DIR share/yawscan/worlds)
 set_source_files_properties(src/world/world_loader.cpp PROPERTIES
-  COMPILE_DEFINITIONS YAWSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  COMPILE_DEFINITIONS "YAWSCAN_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";YAWSCAN_WORLDS_INSTALLED=\"${CMAKE_INSTALL_PREFIX}/${YAWSCAN_WORLDS_INSTALL_DIR}\"")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/worlds/ DESTINATION ${YAWSCAN_WORLDS_INSTALL_DIR}
+  FILES_MATCHING PATTERN "*.yaml")
 
 add_executable(yawscan-sim-lms src/sim_lms_main.cpp)
 target_link_libraries(yawscan-sim-lms PRIVATE yawscan_sim CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -21,6 +21,9 @@
 #ifndef YAWSCAN_SOURCE_DIR
 #define YAWSCAN_SOURCE_DIR ""
 #endif
+#ifndef YAWSCAN_WORLDS_INSTALLED
+#define YAWSCAN_WORLDS_INSTALLED "/usr/share/yawscan/worlds"
+#endif
 
 namespace yawscan::sim::world {
 
@@ -1005,6 +1008,8 @@ std::vector<std::string> world_search_dirs() {
   }
   const std::string source = YAWSCAN_SOURCE_DIR;
   if (!source.empty()) dirs.push_back(source + "/config/worlds");
+  const std::string installed = YAWSCAN_WORLDS_INSTALLED;  // CMAKE_INSTALL_PREFIX's share/...
+  if (installed != "/usr/share/yawscan/worlds") dirs.push_back(installed);
   dirs.emplace_back("/usr/share/yawscan/worlds");
   return dirs;
 }

@@ -18,7 +18,8 @@ core::Expected<World> load_world_text(const std::string& yaml, const std::string
 core::Expected<World> load_world(const std::string& path);
 
 // Where shipped worlds are looked for, in order: $YAWSCAN_WORLDS (if set), the source tree's
-// config/worlds, /usr/share/yawscan/worlds.
+// config/worlds, PREFIX/share/yawscan/worlds (where `cmake --install` puts them), and
+// /usr/share/yawscan/worlds.
 std::vector<std::string> world_search_dirs();
 
 // `name_or_path` itself if it is a file; else DIR/NAME.yaml (or DIR/NAME if it already ends in
