@@ -1,7 +1,7 @@
 yawscan_test(core_unit_tests
   SOURCES core/latency_histogram_test.cpp core/time_test.cpp core/scan_clock_test.cpp
           core/device_clock_test.cpp core/dead_reckoning_test.cpp
-          core/scanner_geometry_test.cpp
+          core/scanner_geometry_test.cpp core/near_miss_test.cpp
   LIBS yawscan_core LABEL unit)
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests

@@ -16,6 +16,7 @@
 #include <set>
 #include <tuple>
 
+#include "yawscan/core/near_miss.hpp"
 #include "yawscan/drivers/file_io.hpp"
 
 #ifndef YAWSCAN_SOURCE_DIR
@@ -49,38 +50,9 @@ std::string join(const std::vector<std::string>& names) {
   return s;
 }
 
-// The same near-miss rule as the daemon's configuration: at most two edits away.
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-std::string closest(const std::string& key, const std::vector<std::string>& known) {
-  std::string best;
-  std::size_t best_distance = 3;
-  for (const auto& k : known) {
-    const std::size_t d = edit_distance(key, k);
-    if (d < best_distance) {
-      best = k;
-      best_distance = d;
-    }
-  }
-  return best;
-}
-
 // "; did you mean 'x'?" or "; expected one of: a, b".
 std::string suggestion(const std::string& key, const std::vector<std::string>& known) {
-  const std::string near = closest(key, known);
+  const std::string near = core::closest_name(key, known);
   if (!near.empty()) return "; did you mean '" + near + "'?";
   return "; expected one of: " + join(known);
 }
