@@ -8,6 +8,11 @@ function(yawscan_test name)
   yawscan_target_options(${name})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS ${ARG_LABEL})
+  # One target per label builds just those tests (the TSan stage builds pipeline and hil only).
+  if(NOT TARGET yawscan_tests_${ARG_LABEL})
+    add_custom_target(yawscan_tests_${ARG_LABEL})
+  endif()
+  add_dependencies(yawscan_tests_${ARG_LABEL} ${name})
 endfunction()
 
 if(YAWSCAN_BUILD_FUZZERS)

@@ -66,11 +66,13 @@ for stage in $stages; do
       ;;
     tsan)
       note "tsan: build and run the pipeline and HIL tests"
-      build tsan && run_ctest tsan -L "pipeline|hil"
+      build tsan --target yawscan_tests_pipeline yawscan_tests_hil && run_ctest tsan -L "pipeline|hil"
       ;;
     fuzz)
       note "fuzz: libFuzzer targets"
-      build fuzz --target config_fuzz control_fuzz lms_fuzz && check "fuzz" tests/fuzz/run.sh build/fuzz "${YAWSCAN_FUZZ_SECONDS:-20}"
+      # shellcheck disable=SC2046  # one word per target
+      build fuzz --target $(tests/fuzz/run.sh --list) \
+        && check "fuzz" tests/fuzz/run.sh build/fuzz "${YAWSCAN_FUZZ_SECONDS:-20}"
       ;;
     aarch64)
       note "aarch64: cross build of yawscan_core and its tests, run under qemu-aarch64"

@@ -1,12 +1,19 @@
 #!/usr/bin/env bash
 # Runs every libFuzzer target for SECONDS each (default 20) from its seed corpus, with a fixed
-# seed; a crash, leak or sanitizer report fails the run. Usage: run.sh FUZZ_BUILD_DIR [SECONDS]
+# seed; a crash, leak or sanitizer report fails the run. Usage: run.sh FUZZ_BUILD_DIR [SECONDS];
+# run.sh --list prints the targets' CMake names.
 set -euo pipefail
+targets="config control lms gpio can world"
+if [ "${1:-}" = "--list" ]; then  # the CMake targets, for the build step
+  for t in $targets; do printf '%s_fuzz ' "$t"; done
+  echo
+  exit 0
+fi
 build=${1:?fuzz build dir}
 secs=${2:-20}
 here=$(cd "$(dirname "$0")" && pwd)
 status=0
-for target in config control lms gpio can world; do
+for target in $targets; do
   bin="$build/tests/fuzz/${target}_fuzz"
   work=$(mktemp -d)
   cp -r "$here/corpus/$target/." "$work/"
