@@ -68,8 +68,8 @@ struct Person {
   double speed_m_s = 1.2;
   double radius_m = 0.25;
   double height_m = 1.75;
-  double start_s = 0.0;   // starts walking at this simulated time
-  bool loop = true;       // false: back and forth along the path
+  double start_s = 0.0;  // starts walking at this simulated time
+  bool loop = true;      // false: back and forth along the path
   int material = 0;
 };
 
@@ -90,12 +90,12 @@ struct World {
   std::string name;
   std::vector<Material> materials;  // [0] is always present ("default", 0.5)
   std::vector<Wall> walls;
-  std::vector<Box> boxes;           // furniture (tables, shelves) is expanded into boxes
+  std::vector<Box> boxes;  // furniture (tables, shelves) is expanded into boxes
   std::vector<Cylinder> cylinders;
   std::vector<FloorRegion> floors;
   std::optional<double> ceiling_z_m;  // a flat ceiling over everything, if set
   std::vector<Person> people;
-  Eigen::Vector3d start{0, 0, 0};     // robot start: x, y, yaw
+  Eigen::Vector3d start{0, 0, 0};  // robot start: x, y, yaw
   Route route;
 
   double floor_z(const Eigen::Vector2d& xy) const;  // the floor height under a point
