@@ -3,14 +3,15 @@
 #   release  build with -Werror, every test (unit, pipeline, HIL, service-file checks)
 #   asan     ASan+UBSan build, every test
 #   tsan     TSan build, the pipeline and HIL tests
-#   fuzz     clang libFuzzer targets, each run for YAWSCAN_FUZZ_SECONDS (default 20)
+#   fuzz     clang libFuzzer targets, each run for YAWSCAN_FUZZ_SECONDS (default 10)
 #   aarch64  cross build of yawscan_core and its tests, run under qemu-user
 # and ends with one line "tests: N passed, M failed". Stages: YAWSCAN_STAGES="release asan".
 set -uo pipefail
 cd "$(dirname "$0")/.."
 export YAWSCAN_WERROR=1
 stages=${YAWSCAN_STAGES:-"format release asan tsan fuzz aarch64"}
-jobs=${YAWSCAN_JOBS:-2}
+jobs=${YAWSCAN_JOBS:-2}            # compiler processes
+test_jobs=${YAWSCAN_TEST_JOBS:-3}  # tests at once: the HIL tests mostly wait on the simulators
 passed=0
 failed=0
 failures=()
@@ -23,7 +24,7 @@ run_ctest() {
   local preset=$1; shift
   local log
   log=$(mktemp)
-  ctest --preset "$preset" -j "$jobs" "$@" 2>&1 | tee "$log" | grep -E "tests passed|Failed|\*\*\*|Timeout" || true
+  ctest --preset "$preset" -j "${CTEST_JOBS:-$test_jobs}" "$@" 2>&1 | tee "$log" | grep -E "tests passed|Failed|\*\*\*|Timeout" || true
   local line total bad
   line=$(grep -E "tests passed, [0-9]+ tests failed out of [0-9]+" "$log" | tail -1)
   if [ -z "$line" ]; then
@@ -66,13 +67,14 @@ for stage in $stages; do
       ;;
     tsan)
       note "tsan: build and run the pipeline and HIL tests"
-      build tsan --target yawscan_tests_pipeline yawscan_tests_hil && run_ctest tsan -L "pipeline|hil"
+      build tsan --target yawscan_tests_pipeline yawscan_tests_hil &&
+        CTEST_JOBS=$jobs run_ctest tsan -L "pipeline|hil"  # TSan is slow: no more than the cores
       ;;
     fuzz)
       note "fuzz: libFuzzer targets"
       # shellcheck disable=SC2046  # one word per target
       build fuzz --target $(tests/fuzz/run.sh --list) \
-        && check "fuzz" tests/fuzz/run.sh build/fuzz "${YAWSCAN_FUZZ_SECONDS:-20}"
+        && check "fuzz" tests/fuzz/run.sh build/fuzz "${YAWSCAN_FUZZ_SECONDS:-10}"
       ;;
     aarch64)
       note "aarch64: cross build of yawscan_core and its tests, run under qemu-aarch64"

@@ -277,19 +277,19 @@ Bytes LmsDevice::build_scan(double start_s, bool partial, std::uint8_t partial_i
     const int rev = partial ? 0 : static_cast<int>(std::lround(std::fmod(local, 1.0) * k)) % k;
     const double t = start_s + rev * period + (angles[i] / 360.0) * period;
     const auto echo = scene_.echo(t, angles[i], config_.max_range_m);
-    const auto r = echo ? std::optional<double>(echo->range_m) : std::nullopt;
+    const double range_m = echo ? echo->range_m : 0.0;
     Value v;
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const double roll =
         (faults_.dazzle_fraction > 0 || faults_.no_return_fraction > 0) ? u(rng_) : 1.0;
     if (roll < faults_.dazzle_fraction) {
       v.invalid = Invalid::kDazzled;
-    } else if (roll < faults_.dazzle_fraction + faults_.no_return_fraction || !r) {
+    } else if (roll < faults_.dazzle_fraction + faults_.no_return_fraction || !echo) {
       v.invalid = Invalid::kNoReturn;
-    } else if (*r > encodable) {
+    } else if (range_m > encodable) {
       v.invalid = Invalid::kBeyondMax;
     } else {
-      v.distance = static_cast<std::uint16_t>(std::lround(*r / unit));
+      v.distance = static_cast<std::uint16_t>(std::lround(range_m / unit));
       // Reflectivity levels where the mode has them (8, 4 or 2); encode_value keeps the bits.
       const int levels = mode == MeasuringMode::k8mReflectivity8    ? 8
                          : mode == MeasuringMode::k16mReflectivity4 ? 4
