@@ -242,6 +242,15 @@ void CanLink::dispatch(const can::CanRx& rx) {
     const double turn =
         static_cast<double>(e->count) / drive_.ticks_per_rev + drive_.zero_offset_deg / 360.0;
     s.angle_rad = 2.0 * std::numbers::pi * (turn - std::floor(turn));
+    // The drive says it has just booted: its sequence counter starts over (an 8-bit counter
+    // alone cannot tell a restart from lost frames half the time).
+    const bool booted = (e->status & can::EncoderFrame::kBooted) != 0;
+    if (booted && !drive_booted_ && drive_seen_) {
+      kinds_[kDrive].restarts.fetch_add(1, std::memory_order_relaxed);
+      drive_seq_.reset();
+    }
+    drive_booted_ = booted;
+    drive_seen_ = true;
     count_sequence(kDrive, drive_seq_, e->seq, s.lost_before);
     last_angle_rad_.store(s.angle_rad, std::memory_order_relaxed);
     drive_ring_.try_push(s);
@@ -317,6 +326,7 @@ void CanLink::rx_step(core::MonoTime now, RtLog& log) {
     rx_generation_ = g;  // a new bus: the senders' counters start over for us
     for (auto* t : {&drive_seq_, &wheels_seq_, &gyro_seq_, &incline_seq_, &sonar_seq_}) t->reset();
     wheels_started_ = false;
+    drive_seen_ = false;
   }
   bool any = false;
   for (int batch = 0; batch < 8; ++batch) {  // bounded: at most 512 frames per cycle

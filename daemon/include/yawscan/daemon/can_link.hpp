@@ -120,6 +120,8 @@ class CanLink {
   std::array<drivers::can::CanRx, 64> rx_buf_{};
   drivers::can::SequenceTracker drive_seq_, wheels_seq_, gyro_seq_, incline_seq_, sonar_seq_;
   bool wheels_started_ = false;
+  bool drive_seen_ = false;
+  bool drive_booted_ = false;  // the last encoder frame's kBooted bit
   std::uint32_t wheel_raw_left_ = 0, wheel_raw_right_ = 0;
   std::int64_t wheel_left_ticks_ = 0, wheel_right_ticks_ = 0;
 
