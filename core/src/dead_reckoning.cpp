@@ -6,7 +6,26 @@
 namespace yawscan::core {
 
 DeadReckoning::DeadReckoning(DeadReckoningConfig config)
-    : config_(config), bias_(config.gyro_bias_rad_s) {}
+    : config_(config),
+      pose_(config.initial),
+      z_m_(config.initial_z_m),
+      bias_(config.gyro_bias_rad_s) {}
+
+void DeadReckoning::add_incline(MonoTime, double pitch_rad, double roll_rad, bool valid) {
+  if (!valid) return;
+  pitch_ = pitch_rad;
+  roll_ = roll_rad;
+}
+
+StampedPose DeadReckoning::pose3() const {
+  StampedPose p;
+  p.time = wheels_time_;
+  p.rotation = Eigen::AngleAxisd(pose_.yaw_rad, Eigen::Vector3d::UnitZ()) *
+               Eigen::AngleAxisd(pitch_, Eigen::Vector3d::UnitY()) *
+               Eigen::AngleAxisd(roll_, Eigen::Vector3d::UnitX());
+  p.translation = {pose_.x_m, pose_.y_m, z_m_};
+  return p;
+}
 
 double DeadReckoning::yaw_at(MonoTime t) const {
   return gyro_yaw_ + gyro_rate_ * to_seconds(t - gyro_time_);
@@ -55,8 +74,10 @@ void DeadReckoning::add_wheels(MonoTime t, double left_m, double right_m) {
     gyro_rate_ = 0.0;
   }
   const double mid = 0.5 * (yaw0 + yaw1);
-  pose_.x_m += d * std::cos(mid);
-  pose_.y_m += d * std::sin(mid);
+  const double level = d * std::cos(pitch_);
+  pose_.x_m += level * std::cos(mid);
+  pose_.y_m += level * std::sin(mid);
+  z_m_ -= d * std::sin(pitch_);
   pose_.yaw_rad = yaw1;
   distance_m_ += std::abs(d);
   if (dl != 0.0 || dr != 0.0) still_since_ = t;

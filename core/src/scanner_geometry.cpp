@@ -18,6 +18,13 @@ BeamRay beam_in_base(const ScannerMount& mount, double drive_rad, double beam_ra
   return {mount.drive_in_base * origin_drive, mount.drive_in_base.linear() * dir_drive};
 }
 
+Eigen::Vector3d point_in_drive(const ScannerMount& mount, double drive_rad, double beam_rad,
+                               double range_m) {
+  const Eigen::AngleAxisd turn(drive_rad, Eigen::Vector3d::UnitZ());
+  return turn * (mount.lms_in_drive +
+                 (range_m - mount.range_bias_m) * beam_direction(mount.pattern, beam_rad));
+}
+
 double turn_per_scan_rad(ScanPattern pattern) {
   return pattern == ScanPattern::kYawing ? 2.0 * std::numbers::pi : std::numbers::pi;
 }

@@ -84,5 +84,93 @@ TEST(DeadReckoning, FallsBackToWheelHeadingWithoutTheGyro) {
   EXPECT_NEAR(dr.pose().yaw_rad, 0.3 * (3.0 - dt), 1e-9);  // the first sample only starts it
 }
 
+TEST(DeadReckoning, StartsAtTheConfiguredInitialPose) {
+  DeadReckoningConfig config;
+  config.initial = {2.0, -1.0, 0.5};
+  config.initial_z_m = 0.3;
+  DeadReckoning dr(config);
+  EXPECT_EQ(dr.pose().x_m, 2.0);
+  EXPECT_EQ(dr.pose().y_m, -1.0);
+  EXPECT_EQ(dr.pose().yaw_rad, 0.5);
+  EXPECT_EQ(dr.z_m(), 0.3);
+  const StampedPose p = dr.pose3();
+  EXPECT_LT((p.translation - Eigen::Vector3d(2.0, -1.0, 0.3)).norm(), 1e-15);
+  EXPECT_LT(p.rotation.angularDistance(
+                Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()))),
+            1e-15);
+  // From there, with the gyro, a circle continues from the initial heading.
+  Drive d;
+  d.x = 2.0;
+  d.y = -1.0;
+  d.yaw = 0.5;
+  d.run(dr, 0.5, 0.4, 3.0);
+  EXPECT_NEAR(dr.pose().x_m, d.x, 0.01);
+  EXPECT_NEAR(dr.pose().y_m, d.y, 0.01);
+  EXPECT_NEAR(dr.pose().yaw_rad, d.yaw, 0.005);
+  EXPECT_EQ(dr.z_m(), 0.3);  // level ground
+}
+
+TEST(DeadReckoning, StartsAtTheConfiguredHeadingWithoutTheGyroToo) {
+  DeadReckoningConfig config;
+  config.initial = {1.0, 1.0, kPi / 2};
+  DeadReckoning dr(config);
+  dr.add_wheels(at(0.0), 0.0, 0.0);
+  dr.add_wheels(at(1.0), 2.0, 2.0);  // 2 m straight on, heading +y
+  EXPECT_NEAR(dr.pose().x_m, 1.0, 1e-12);
+  EXPECT_NEAR(dr.pose().y_m, 3.0, 1e-12);
+}
+
+TEST(DeadReckoning, DescendingANoseDownSlopeLowersZByDistanceTimesSinPitch) {
+  DeadReckoning dr;
+  const double pitch = 0.1;  // nose down
+  dr.add_incline(at(0.0), pitch, 0.0);
+  for (int i = 0; i <= 100; ++i) dr.add_wheels(at(0.01 * i), 0.02 * i, 0.02 * i);  // 2 m
+  EXPECT_NEAR(dr.z_m(), -2.0 * std::sin(pitch), 1e-12);
+  EXPECT_NEAR(dr.pose().x_m, 2.0 * std::cos(pitch), 1e-12);
+  EXPECT_NEAR(dr.pose().y_m, 0.0, 1e-12);
+  EXPECT_NEAR(dr.distance_m(), 2.0, 1e-12);  // along the slope
+  EXPECT_DOUBLE_EQ(dr.pitch_rad(), pitch);
+  // Uphill (nose up) it climbs.
+  dr.add_incline(at(1.0), -0.2, 0.0);
+  dr.add_wheels(at(1.1), 3.0, 3.0);  // 1 m more
+  EXPECT_NEAR(dr.z_m(), -2.0 * std::sin(pitch) + std::sin(0.2), 1e-12);
+}
+
+TEST(DeadReckoning, RollDoesNotChangeTheHeightAndAnInvalidInclineIsIgnored) {
+  DeadReckoning dr;
+  dr.add_incline(at(0.0), 0.0, 0.3);
+  dr.add_incline(at(0.0), 0.5, 0.5, false);  // invalid: ignored
+  EXPECT_EQ(dr.pitch_rad(), 0.0);
+  EXPECT_EQ(dr.roll_rad(), 0.3);
+  dr.add_wheels(at(0.0), 0.0, 0.0);
+  dr.add_wheels(at(1.0), 1.0, 1.0);
+  EXPECT_EQ(dr.z_m(), 0.0);
+  EXPECT_NEAR(dr.pose().x_m, 1.0, 1e-12);
+}
+
+TEST(DeadReckoning, Pose3IsRzRyRxAndDrivingMovesAlongItsXAxis) {
+  DeadReckoningConfig config;
+  config.initial = {0.5, 0.25, 0.7};
+  DeadReckoning dr(config);
+  const double pitch = 0.15, roll = -0.2;
+  dr.add_incline(at(0.0), pitch, roll);
+  dr.add_wheels(at(0.0), 0.0, 0.0);
+  const StampedPose before = dr.pose3();
+  const Eigen::Quaterniond want(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+  EXPECT_LT(before.rotation.angularDistance(want), 1e-12);
+  // The body's x axis points down the slope for pitch > 0.
+  EXPECT_LT((before.rotation * Eigen::Vector3d::UnitX()).z(), 0.0);
+  dr.add_wheels(at(0.5), 1.5, 1.5);  // straight on: no gyro, equal wheels
+  const StampedPose after = dr.pose3();
+  EXPECT_EQ(after.time, at(0.5));
+  EXPECT_EQ(after.time, dr.time());
+  EXPECT_LT(
+      (after.translation - before.translation - 1.5 * (want * Eigen::Vector3d::UnitX())).norm(),
+      1e-12);
+  EXPECT_LT(after.rotation.angularDistance(want), 1e-12);
+}
+
 }  // namespace
 }  // namespace yawscan::core

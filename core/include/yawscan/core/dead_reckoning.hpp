@@ -1,10 +1,14 @@
-// Dead reckoning of a skid-steer base from wheel travel and a yaw-rate gyro: heading from the
-// integrated gyro (skid steering slips in turns, a fibre-optic gyro does not), distance from the
-// mean of both wheels, at the mid-interval heading. The gyro's bias is learned while the wheels
-// stand still; without gyro samples (or with invalid ones) the heading comes from the wheels.
+// 3D dead reckoning of a skid-steer base (paper 001 §II-A: wheel odometry and a gyroscope): heading
+// from the integrated gyro (skid steering slips in turns, a fibre-optic gyro does not), distance
+// from the mean of both wheels, at the mid-interval heading, along the slope the inclinometer
+// reports (pitch > 0 nose down: driving forward descends by d sin(pitch)); the orientation is
+// R = Rz(yaw) Ry(pitch) Rx(roll) with pitch and roll as last measured (docs/architecture.md
+// "Dead reckoning"). The gyro's bias is learned while the wheels stand still; without gyro
+// samples (or with invalid ones) the heading comes from the wheels.
 // Pure: times come in as arguments; fixed state, no allocation.
 #pragma once
 
+#include "yawscan/core/cloud.hpp"
 #include "yawscan/core/time.hpp"
 
 namespace yawscan::core {
@@ -21,6 +25,8 @@ struct DeadReckoningConfig {
   Nanos gyro_timeout{100'000'000};  // older gyro data: heading from the wheels
   Nanos still_for{1'000'000'000};   // wheels still this long: the gyro's rate is its bias
   double bias_gain = 0.02;          // how fast the still-standing bias estimate follows
+  Pose2 initial;                    // where the base starts (the world frame's x, y, yaw)
+  double initial_z_m = 0.0;
 };
 
 class DeadReckoning {
@@ -29,8 +35,13 @@ class DeadReckoning {
 
   void add_gyro(MonoTime t, double yaw_rate_rad_s, bool valid = true);
   void add_wheels(MonoTime t, double left_m, double right_m);  // cumulative travel per side
+  void add_incline(MonoTime t, double pitch_rad, double roll_rad, bool valid = true);
 
   const Pose2& pose() const { return pose_; }
+  StampedPose pose3() const;  // the 3D pose at time()
+  double z_m() const { return z_m_; }
+  double pitch_rad() const { return pitch_; }
+  double roll_rad() const { return roll_; }
   MonoTime time() const { return wheels_time_; }  // of pose()
   double gyro_bias() const { return bias_; }
   double distance_m() const { return distance_m_; }
@@ -40,6 +51,8 @@ class DeadReckoning {
 
   DeadReckoningConfig config_;
   Pose2 pose_;
+  double z_m_ = 0.0;
+  double pitch_ = 0.0, roll_ = 0.0;
   double distance_m_ = 0.0;
   // Gyro integration.
   bool gyro_started_ = false;

@@ -20,6 +20,8 @@ struct ScannerMount {
   Eigen::Isometry3d drive_in_base = Eigen::Isometry3d::Identity();
   // The LMS's optical centre in the drive frame at drive angle 0 (it turns with the drive).
   Eigen::Vector3d lms_in_drive = Eigen::Vector3d::Zero();
+  // The systematic range error of the unit: measured = true + range_bias_m.
+  double range_bias_m = 0.0;
 };
 
 struct BeamRay {
@@ -32,6 +34,11 @@ Eigen::Vector3d beam_direction(ScanPattern pattern, double beam_rad);
 
 // The ray of beam `beam_rad` at drive angle `drive_rad`, in the robot base frame.
 BeamRay beam_in_base(const ScannerMount& mount, double drive_rad, double beam_rad);
+
+// Where a measured range lands in the drive frame (not yet turned with the base): the drive turned
+// by `drive_rad`, the LMS's offset, the bias-corrected range along the beam.
+Eigen::Vector3d point_in_drive(const ScannerMount& mount, double drive_rad, double beam_rad,
+                               double range_m);
 
 // The drive turn that covers the pattern's field of view once (2 pi or pi).
 double turn_per_scan_rad(ScanPattern pattern);
