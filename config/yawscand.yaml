@@ -46,7 +46,7 @@ threads:
     policy: fifo
     priority: 70
     cpus: []
-    period_us: 1000
+    period_us: 250          # 4 kHz: a line's points are out within 0.5 ms of its last byte
 
 # The SICK LMS 291 (docs/config.md "lms"). A missing device is not an error: the daemon keeps
 # trying every reconnect_ms and shows why in `yawscanctl status`.
@@ -99,6 +99,10 @@ base:
   command_timeout_ms: 250   # the base stops when commands stop this long
   max_speed_m_s: 1.0        # commands are clamped to these
   max_turn_rad_s: 1.5
+  initial_x_m: 0.0          # where the base starts in the world frame (dead reckoning)
+  initial_y_m: 0.0
+  initial_z_m: 0.0
+  initial_yaw_deg: 0.0
 
 # The scanDrive's servo amplifier on Modbus (docs/protocols.md "Modbus register map").
 servo:
@@ -115,7 +119,7 @@ servo:
   retries: 2                # extra tries before the amplifier counts as lost
   reconnect_ms: 1000        # retry period while lost
   enable_on_start: true     # enable the drive when the daemon starts
-  speed_deg_s: 90.0         # set point written at start
+  speed_deg_s: 90.0         # set point written at start (unless scanner.match_drive_speed)
   max_speed_deg_s: 360.0    # `yawscanctl drive speed` refuses more
 
 # The scanDrive's GPIO lines (docs/protocols.md "GPIO lines").
@@ -129,3 +133,41 @@ gpio:
   lamp_line: STATUS_LAMP    # output: status lamp ("" = none)
   reconnect_ms: 1000
   ring_capacity: 256        # index edges buffered for the assembler
+
+# The 3D scanner: pattern, drive speed, and the calibrated mount (docs/config.md "scanner").
+scanner:
+  pattern: yawing           # yawing (vertical fan, 360 deg per scan) or yawing_top (180 deg)
+  drive_step_deg: 1.0       # drive turn per LMS line: 1 deg at 75 Hz = 75 deg/s, 4.8 s a scan
+  match_drive_speed: true   # the servo's set point = drive_step_deg x the LMS line rate
+  drive_x_m: 0.1            # the drive axis's flange in the base frame
+  drive_y_m: 0.0
+  drive_z_m: 0.55
+  drive_yaw_deg: 0.0        # drive angle 0 against the base's x axis
+  axis_roll_deg: 0.0        # tilt of the drive axis (calibrated)
+  axis_pitch_deg: 0.0
+  lms_x_m: 0.0              # the LMS's optical centre on the drive at angle 0
+  lms_y_m: 0.0
+  lms_z_m: 0.1
+  range_bias_m: 0.0         # measured minus true range (calibrated)
+  min_range_m: 0.1          # nearer returns are dropped
+  max_range_m: 80.0
+  shadow_filter_deg: 10.0   # mixed pixels and grazing returns dropped (0 = off)
+  max_extrapolation_ms: 50  # a beam's pose may lie this far past the newest odometry
+  line_wait_ms: 40          # a line waits this long for its drive angles and poses
+
+# Finished 3D clouds (docs/config.md "clouds", docs/formats.md).
+clouds:
+  pool: 4                   # clouds allocated at start
+  max_points: 262144        # per cloud
+  max_lines: 4096           # per cloud
+  keep_partial: false       # also hand on the partial scans (start, stop, gaps)
+  out_dir: ""               # where scanNNN.* are written; "" = not written
+  formats: [ply]            # ply, ply_ascii, pcd, pcd_ascii, 3dtk, 3dtk_reflectance
+  keep: 0                   # 0 = keep every scan's files; n = only the newest n
+  stream_ring_capacity: 131072  # points buffered for the stream
+
+# The session recording for `yawscanctl replay` (docs/config.md "recording").
+recording:
+  enabled: false
+  dir: /var/lib/yawscand/sessions  # one directory per daemon start
+  ring_capacity: 16384      # records buffered for the writer

@@ -5,7 +5,9 @@ yawscan_library(yawscan_daemon
     src/rt/log_drain.cpp src/rt/periodic_loop.cpp src/rt/rt_thread.cpp src/rt/thread_setup.cpp
     src/control_protocol.cpp src/control_server.cpp src/daemon.cpp src/heartbeat_monitor.cpp
     src/lms_link.cpp src/logging.cpp src/notifier.cpp src/gpio_link.cpp
-    src/can_link.cpp src/drive_tracker.cpp src/assembler.cpp
+    src/can_link.cpp src/drive_tracker.cpp src/assembler.cpp src/scanner_setup.cpp
+    src/cloud_pool.cpp src/cloud_writer.cpp src/session_format.cpp src/session_recorder.cpp
+    src/session_replay.cpp
     src/servo_link.cpp
   PUBLIC_DEPS yawscan_core yawscan_drivers yawscan_config readerwriterqueue nlohmann_json::nlohmann_json
               spdlog::spdlog Threads::Threads

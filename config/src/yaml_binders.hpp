@@ -157,7 +157,13 @@ class Writer {
       out_ << std::string(name_of(enum_names(T{}), member));
     } else if constexpr (IsVector<T>::value) {
       out_ << YAML::Flow << YAML::BeginSeq;
-      for (const auto& e : member) out_ << e;
+      for (const auto& e : member) {
+        if constexpr (Enum<typename T::value_type>) {
+          out_ << std::string(name_of(enum_names(e), e));
+        } else {
+          out_ << e;
+        }
+      }
       out_ << YAML::EndSeq;
     } else if constexpr (std::is_same_v<T, std::string>) {
       out_ << YAML::DoubleQuoted << member;

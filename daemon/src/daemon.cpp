@@ -11,12 +11,14 @@
 #include <cerrno>
 #include <condition_variable>
 #include <cstring>
+#include <ctime>
 #include <thread>
 
 #include "yawscan/config/loader.hpp"
 #include "yawscan/daemon/control_protocol.hpp"
 #include "yawscan/daemon/logging.hpp"
 #include "yawscan/daemon/rt/clock.hpp"
+#include "yawscan/daemon/scanner_setup.hpp"
 
 #ifndef YAWSCAN_VERSION
 #define YAWSCAN_VERSION "0.0.0"
@@ -39,6 +41,16 @@ std::vector<std::pair<std::string, const config::ThreadSpec*>> thread_list(
           {"assembler", &t.assembler}};
 }
 
+// A session's directory name: the local start time, e.g. 20261214-061502.
+std::string session_name() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
+  return buf;
+}
+
 // Sections whose change needs the pipeline restarted on reload.
 std::string pipeline_fingerprint(const config::YawscanConfig& c) {
   config::YawscanConfig only;
@@ -50,6 +62,9 @@ std::string pipeline_fingerprint(const config::YawscanConfig& c) {
   only.base = c.base;
   only.servo = c.servo;
   only.gpio = c.gpio;
+  only.scanner = c.scanner;
+  only.clouds = c.clouds;
+  only.recording = c.recording;
   only.log.rt_ring_capacity = c.log.rt_ring_capacity;
   return config::to_yaml(only);
 }
@@ -117,6 +132,15 @@ void Daemon::Devices::stop() {
   if (gpio) gpio->stop();    // outputs off
 }
 
+void Daemon::Devices::finish() {
+  if (assembler) {
+    RtLog log(64);  // the thread has stopped: what it would still log is not worth a drain
+    assembler->finish(mono_now(), log);
+  }
+  if (writer) writer->stop();      // writes the queued clouds
+  if (recorder) recorder->stop();  // the file complete under its final name
+}
+
 void Daemon::start_pipeline() {
   std::vector<std::unique_ptr<RtThread>> threads;
   std::size_t refused = 0, started = 0;
@@ -128,8 +152,33 @@ void Daemon::start_pipeline() {
     d.can = std::make_unique<CanLink>(config_.can, config_.scan_drive, config_.base);
   }
   if (config_.gpio.enabled) d.gpio = std::make_unique<GpioLink>(config_.gpio);
-  if (config_.servo.enabled) d.servo = std::make_unique<ServoLink>(config_.servo);
-  d.assembler = std::make_unique<Assembler>(config_, d.can.get(), d.gpio.get());
+  if (config_.servo.enabled) {
+    config::ServoConfig servo = config_.servo;
+    servo.speed_deg_s = scanning_speed_deg_s(config_);
+    d.servo = std::make_unique<ServoLink>(servo);
+  }
+  const config::CloudsConfig& cc = config_.clouds;
+  d.clouds = std::make_unique<CloudPool>(static_cast<std::size_t>(cc.pool),
+                                         static_cast<std::size_t>(cc.max_points),
+                                         static_cast<std::size_t>(cc.max_lines));
+  d.stream =
+      std::make_unique<SpscRing<StreamPoint>>(static_cast<std::size_t>(cc.stream_ring_capacity));
+  d.writer = std::make_unique<CloudWriter>(cc, *d.clouds, d.stream.get());
+  if (config_.recording.enabled) {
+    auto recorder =
+        SessionRecorder::open(config_.recording, session_name(), config::to_yaml(config_));
+    if (recorder) {
+      d.recorder = std::move(*recorder);
+      spdlog::info("recording: {}", d.recorder->path());
+    } else {
+      spdlog::error("recording: {}; running on without it", recorder.error().message);
+    }
+  }
+  d.assembler = std::make_unique<Assembler>(
+      config_, inputs_of(d.lms.get(), d.can.get(), d.gpio.get()),
+      AssemblerOutputs{d.clouds.get(), d.stream.get(), d.recorder.get()});
+  d.writer->start();
+  if (d.recorder) d.recorder->start();
   for (const auto& [name, spec] : thread_list(config_.threads)) {
     if (!spec->enabled) continue;
     RtThread::Step step;
@@ -140,7 +189,9 @@ void Daemon::start_pipeline() {
     } else if (name == "gpio_rx" && d.gpio) {
       step = [link = d.gpio.get()](core::MonoTime now, RtLog& log) { link->rx_step(now, log); };
     } else if (name == "assembler") {
-      step = [a = d.assembler.get()](core::MonoTime now, RtLog& log) { a->step(now, log); };
+      step = [a = d.assembler.get()](core::MonoTime now, RtLog& log) {
+        a->step(now, log, &drivers::mono_now);
+      };
     }
     auto t = std::make_unique<RtThread>(name, *spec,
                                         static_cast<std::size_t>(config_.log.rt_ring_capacity),
@@ -215,7 +266,14 @@ bool Daemon::stop_pipeline(std::chrono::milliseconds timeout, std::atomic<const 
     (void)d.can.release();
     (void)d.gpio.release();
     (void)d.assembler.release();
+    (void)d.clouds.release();
+    (void)d.stream.release();
+    (void)d.recorder.release();
+    (void)d.writer.release();
+    return all;
   }
+  if (stage) *stage = "clouds and recording";
+  d.finish();
   return all;
 }
 
@@ -468,6 +526,12 @@ nlohmann::json Daemon::status_json() {
   }
   if (devices_.servo) devices["servo"] = devices_.servo->status();
   nlohmann::json assembler = devices_.assembler ? devices_.assembler->status(now) : nullptr;
+  if (devices_.stream) rings.push_back(ring_json("assembler.stream", devices_.stream->counters()));
+  if (devices_.clouds) {
+    rings.push_back(ring_json("assembler.clouds", devices_.clouds->finished_counters()));
+  }
+  nlohmann::json clouds = devices_.writer ? devices_.writer->status() : nullptr;
+  nlohmann::json recording = devices_.recorder ? devices_.recorder->status() : nullptr;
   nlohmann::json watchdog = {{"enabled", notifier_.watchdog_interval().has_value()},
                              {"sent", notifier_.watchdog_sent()},
                              {"stalled", stalled_}};
@@ -494,6 +558,8 @@ nlohmann::json Daemon::status_json() {
       {"threads", threads},
       {"devices", devices},
       {"assembler", assembler},
+      {"clouds", clouds},
+      {"recording", recording},
       {"rings", rings},
       {"log", {{"dropped", log_dropped}}},
   };

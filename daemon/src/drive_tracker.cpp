@@ -28,12 +28,19 @@ core::DeviceClockConfig clock_config(const config::ScanDriveConfig& c) {
 DriveTracker::DriveTracker(const config::ScanDriveConfig& config)
     : config_(config), clock_(clock_config(config)) {}
 
-void DriveTracker::step(core::MonoTime now, SpscRing<DriveSample>* drive,
-                        SpscRing<IndexEdge>* index, RtLog& log) {
+std::size_t DriveTracker::step(core::MonoTime now, SpscRing<DriveSample>* drive,
+                               SpscRing<IndexEdge>* index, RtLog& log, SessionTap* tap) {
+  std::size_t popped = 0;
   DriveSample s;
-  while (drive != nullptr && drive->try_pop(s)) add(s, log);
+  while (drive != nullptr && drive->try_pop(s)) {
+    if (tap != nullptr) tap->drive(s);
+    add(s, log);
+    ++popped;
+  }
   IndexEdge e;
   while (index != nullptr && index->try_pop(e)) {
+    if (tap != nullptr) tap->index(e);
+    ++popped;
     stats_.index_edges.fetch_add(1, std::memory_order_relaxed);
     if (pending_count_ == pending_.size()) {
       stats_.index_unchecked.fetch_add(1, std::memory_order_relaxed);
@@ -43,10 +50,9 @@ void DriveTracker::step(core::MonoTime now, SpscRing<DriveSample>* drive,
   }
   // Edges are checked once a sample newer than them has arrived.
   std::size_t kept = 0;
-  const core::MonoTime newest =
-      count_ ? history_[(head_ + history_.size() - 1) % history_.size()].time : core::MonoTime{};
+  const core::MonoTime newest = history_.empty() ? core::MonoTime{} : history_.newest().time;
   for (std::size_t i = 0; i < pending_count_; ++i) {
-    if (count_ > 0 && pending_[i].time <= newest) {
+    if (!history_.empty() && pending_[i].time <= newest) {
       check_index(pending_[i], log);
     } else if (now - pending_[i].time > std::chrono::seconds(1)) {
       stats_.index_unchecked.fetch_add(1, std::memory_order_relaxed);  // no drive samples
@@ -56,6 +62,7 @@ void DriveTracker::step(core::MonoTime now, SpscRing<DriveSample>* drive,
   }
   pending_count_ = kept;
   check_missing_index(now, log);
+  return popped;
 }
 
 void DriveTracker::add(const DriveSample& s, RtLog& log) {
@@ -64,7 +71,7 @@ void DriveTracker::add(const DriveSample& s, RtLog& log) {
     stats_.clock_restarts.fetch_add(1, std::memory_order_relaxed);
     log.log(s.received, config::LogLevel::kWarn,
             "scanDrive clock restarted (drive rebooted?): clock alignment starts over");
-    count_ = 0;  // times before and after the restart do not interpolate
+    history_.clear();  // times before and after the restart do not interpolate
     pending_count_ = 0;
   }
   if (have_angle_) {
@@ -77,13 +84,8 @@ void DriveTracker::add(const DriveSample& s, RtLog& log) {
   // A sample that may be the first of a drive restart is timed on the old fit: kept out of the
   // history until the clock has decided.
   if (t.jump_pending) return;
-  if (count_ > 0) {
-    const Aligned& prev = history_[(head_ + history_.size() - 1) % history_.size()];
-    if (t.time <= prev.time) return;  // not after the previous: cannot interpolate, skip
-  }
-  history_[head_] = {t.time, unwrapped_rad_};
-  head_ = (head_ + 1) % history_.size();
-  count_ = std::min(count_ + 1, history_.size());
+  // A sample not after the previous cannot interpolate: skipped.
+  if (!history_.add(t.time, unwrapped_rad_)) return;
 
   stats_.samples.fetch_add(1, std::memory_order_relaxed);
   stats_.locked.store(t.locked, std::memory_order_relaxed);
@@ -95,27 +97,12 @@ void DriveTracker::add(const DriveSample& s, RtLog& log) {
   }
   stats_.last_time_ns.store(core::to_ns(t.time), std::memory_order_relaxed);
   stats_.last_angle_rad.store(unwrapped_rad_, std::memory_order_relaxed);
-  if (count_ >= 100) {  // speed over the last ~0.1 s
-    const Aligned& old = history_[(head_ + history_.size() - 100) % history_.size()];
+  if (history_.size() >= 100) {  // speed over the last ~0.1 s
+    const core::AngleSample& old = history_.get(history_.size() - 100);
     const double dt = core::to_seconds(t.time - old.time);
     if (dt > 0)
       stats_.speed_rad_s.store((unwrapped_rad_ - old.angle_rad) / dt, std::memory_order_relaxed);
   }
-}
-
-std::optional<double> DriveTracker::angle_at(core::MonoTime t) const {
-  const std::size_t n = history_.size();
-  // Newest first: the assembler asks about recent times.
-  for (std::size_t k = 1; k < count_; ++k) {
-    const Aligned& b = history_[(head_ + n - k) % n];
-    const Aligned& a = history_[(head_ + n - k - 1) % n];
-    if (a.time <= t && t <= b.time) {
-      const double f = static_cast<double>((t - a.time).count()) /
-                       static_cast<double>((b.time - a.time).count());
-      return a.angle_rad + f * (b.angle_rad - a.angle_rad);
-    }
-  }
-  return std::nullopt;
 }
 
 void DriveTracker::check_index(const IndexEdge& e, RtLog& log) {

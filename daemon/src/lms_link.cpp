@@ -220,6 +220,7 @@ void LmsLink::rx_step(core::MonoTime now, RtLog& log) {
       return;
     }
     line_.seq = counters_.scans.fetch_add(1, std::memory_order_relaxed) + 1;
+    line_.received = now;
     line_.timing = stamper_.stamp(now, f.raw.size(), baud_, scan_.count, variant_);
     line_.count = scan_.count;
     line_.mode = mode_;

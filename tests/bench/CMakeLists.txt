@@ -18,3 +18,11 @@ yawscan_target_options(can_bench)
 add_executable(raycast_bench raycast_bench.cpp)
 target_link_libraries(raycast_bench PRIVATE yawscan_sim benchmark::benchmark)
 yawscan_target_options(raycast_bench)
+
+add_executable(assembly_bench assembly_bench.cpp)
+target_link_libraries(assembly_bench PRIVATE yawscan_core benchmark::benchmark)
+yawscan_target_options(assembly_bench)
+
+add_executable(eval_bench eval_bench.cpp)
+target_link_libraries(eval_bench PRIVATE yawscan_eval yawscan_sim benchmark::benchmark)
+yawscan_target_options(eval_bench)

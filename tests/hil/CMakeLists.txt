@@ -32,3 +32,8 @@ yawscan_test(sim_world_hil_tests
   SOURCES process.cpp sim_world_test.cpp
   LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
 add_dependencies(sim_world_hil_tests yawscand yawscanctl yawscan-sim)
+
+yawscan_test(clouds_hil_tests
+  SOURCES process.cpp clouds_hil_test.cpp
+  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
+add_dependencies(clouds_hil_tests yawscand yawscanctl yawscan-sim)

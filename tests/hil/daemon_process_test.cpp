@@ -59,8 +59,9 @@ TEST_F(DaemonProcess, StartsAnswersStatusAndStopsOnSigterm) {
   std::vector<std::string> names;
   for (const auto& t : s["threads"]) names.push_back(t["name"]);
   EXPECT_THAT(names, ::testing::ElementsAre("lms_rx", "can_rx", "gpio_rx", "assembler"));
-  // Four log rings, the LMS scan ring, five CAN sample rings and the index-edge ring.
-  EXPECT_EQ(s["rings"].size(), 11u);
+  // Four log rings, the LMS scan ring, five CAN sample rings, the index-edge ring, the
+  // assembler's point stream and its finished clouds.
+  EXPECT_EQ(s["rings"].size(), 13u);
   // No scanner at the configured path: the daemon runs on and says why.
   EXPECT_EQ(s["devices"]["lms"]["state"], "connecting");
   EXPECT_THAT(s["devices"]["lms"]["error"].get<std::string>(), HasSubstr("no-lms"));

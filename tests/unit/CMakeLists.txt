@@ -2,6 +2,9 @@ yawscan_test(core_unit_tests
   SOURCES core/latency_histogram_test.cpp core/time_test.cpp core/scan_clock_test.cpp
           core/device_clock_test.cpp core/dead_reckoning_test.cpp
           core/scanner_geometry_test.cpp core/near_miss_test.cpp
+          core/pose_buffer_test.cpp core/angle_history_test.cpp
+          core/move_compensation_test.cpp core/scan_builder_test.cpp
+          core/cloud_formats_test.cpp core/shadow_filter_test.cpp
   LIBS yawscan_core LABEL unit)
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests
@@ -9,7 +12,7 @@ if(NOT YAWSCAN_CORE_ONLY)
             drivers/lms_messages_test.cpp drivers/lms_timestamps_test.cpp
             drivers/servo_registers_test.cpp
             drivers/gpio_messages_test.cpp drivers/gpio_chip_test.cpp
-            drivers/can_frames_test.cpp
+            drivers/can_frames_test.cpp drivers/cloud_files_test.cpp
     LIBS yawscan_drivers LABEL unit)
   yawscan_test(config_unit_tests
     SOURCES config/loader_test.cpp config/apply_assignments_test.cpp config/shipped_config_test.cpp
@@ -20,6 +23,7 @@ if(NOT YAWSCAN_CORE_ONLY)
     SOURCES daemon/spsc_ring_test.cpp daemon/periodic_loop_test.cpp daemon/rt_log_test.cpp
             daemon/thread_setup_test.cpp daemon/heartbeat_monitor_test.cpp
             daemon/control_protocol_test.cpp daemon/control_server_test.cpp
+            daemon/session_format_test.cpp daemon/scanner_setup_test.cpp
     LIBS yawscan_daemon LABEL pipeline)
   # Its own binary: it replaces the global operator new to count allocations.
   yawscan_test(rt_alloc_tests
@@ -39,4 +43,9 @@ if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(sim_alloc_tests
     SOURCES sim/ray_caster_alloc_test.cpp
     LIBS yawscan_sim LABEL unit)
+endif()
+if(NOT YAWSCAN_CORE_ONLY)
+  yawscan_test(eval_unit_tests
+    SOURCES eval/truth_files_test.cpp eval/surface_distance_test.cpp eval/cloud_eval_test.cpp
+    LIBS yawscan_eval yawscan_sim yawscan_drivers LABEL unit)
 endif()

@@ -19,5 +19,7 @@ void add_lms_commands(CLI::App& app, Action& action);
 void add_drive_commands(CLI::App& app, Action& action);
 void add_base_commands(CLI::App& app, Action& action);
 void add_demo_command(CLI::App& app, Action& action);
+void add_replay_command(CLI::App& app, Action& action);
+void add_eval_commands(CLI::App& app, Action& action);
 
 }  // namespace yawscan::tools

@@ -1,11 +1,13 @@
 // yawscanctl demo: the product on the simulated robot in one command. Starts yawscan-sim on a
 // world and yawscand against it, lets the robot drive its scripted route, shows progress, and
 // leaves in the output folder what the daemon produced (its configuration, log, telemetry and
-// final status, and a comparison of its dead reckoning with the truth) beside the run's
-// ground_truth/.
+// final status, a comparison of its dead reckoning with the truth, the 3D clouds of the drive
+// (PLY and 3DTK, world frame) with their accuracy against the true surfaces, and the session
+// recording) beside the run's ground_truth/.
 #include <signal.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,7 +21,9 @@
 #include "commands.hpp"
 #include "yawscan/config/loader.hpp"
 #include "yawscan/daemon/control_protocol.hpp"
+#include "yawscan/drivers/cloud_files.hpp"
 #include "yawscan/drivers/file_io.hpp"
+#include "yawscan/eval/cloud_eval.hpp"
 
 namespace yawscan::tools {
 
@@ -35,6 +39,9 @@ struct DemoOptions {
   double duration_s = 0.0;  // 0: until the route is done (at most max_s)
   double max_s = 600.0;
   std::uint32_t seed = 1;
+  std::string pattern = "yawing";
+  double speed_m_s = 0.5;    // the route driven at this speed (issue 6's figures: 0.5 m/s)
+  double turn_deg_s = 30.0;  // and turn rate (30 deg/s)
 };
 
 volatile sig_atomic_t g_interrupted = 0;
@@ -71,6 +78,58 @@ double num(const nlohmann::json& j, const nlohmann::json::json_pointer& p) {
   return j.contains(p) && j[p].is_number() ? j[p].get<double>() : std::nan("");
 }
 
+// Scores the run's clouds against the ground truth (as `yawscanctl eval cloud` does) and writes
+// accuracy.json; prints the made / uncompensated / rotation-only table.
+nlohmann::json evaluate_clouds(const fs::path& clouds_dir, const std::string& truth_dir) {
+  std::vector<std::string> paths;
+  if (fs::exists(clouds_dir)) {
+    for (const auto& e : fs::directory_iterator(clouds_dir)) {
+      if (e.path().extension() == ".ply") paths.push_back(e.path().string());
+    }
+  }
+  std::sort(paths.begin(), paths.end());
+  auto truth = eval::load_ground_truth(truth_dir);
+  if (!truth || paths.empty()) {
+    std::printf("demo: no accuracy figures (%s)\n",
+                !truth ? truth.error().message.c_str() : "no complete 3D scan");
+    return nullptr;
+  }
+  const eval::CloudEvalConfig config;
+  const eval::CloudEvaluator evaluator(std::move(*truth), config);
+  std::vector<eval::CloudEval> done;
+  nlohmann::json scans = nlohmann::json::array();
+  const auto variants = [](const eval::CloudEval& e) {
+    nlohmann::json j;
+    for (const eval::Variant v : eval::kVariants) {
+      const eval::VariantEval& ve = e[v];
+      j[eval::variant_name(v)] =
+          ve.available ? nlohmann::json{{"rms_m", ve.stats.rms_m}, {"p95_m", ve.stats.p95_m}}
+                       : nlohmann::json(nullptr);
+    }
+    return j;
+  };
+  for (const std::string& path : paths) {
+    auto e = drivers::read_cloud(path).and_then(
+        [&](const core::Cloud& c) { return evaluator.evaluate(c); });
+    if (!e) continue;
+    scans.push_back({{"cloud", fs::path(path).filename().string()},
+                     {"points", e->evaluated},
+                     {"variants", variants(*e)}});
+    done.push_back(std::move(*e));
+  }
+  if (done.empty()) return nullptr;
+  const eval::CloudEval total = eval::combine(done, config);
+  std::printf("demo: accuracy of %zu 3D scans against the true surfaces (%zu points):\n",
+              done.size(), total.evaluated);
+  for (const eval::Variant v : eval::kVariants) {
+    const eval::VariantEval& ve = total[v];
+    std::printf("demo:   %-14s RMS %6.1f mm   p95 %6.1f mm\n", eval::variant_name(v),
+                ve.stats.rms_m * 1000.0, ve.stats.p95_m * 1000.0);
+  }
+  return {{"scans", scans},
+          {"total", {{"points", total.evaluated}, {"variants", variants(total)}}}};
+}
+
 int fail(const std::string& why) {
   std::fprintf(stderr, "yawscanctl demo: %s\n", why.c_str());
   return kFailure;
@@ -96,10 +155,23 @@ int run_demo(const DemoOptions& o) {
   // 1. The simulator: its endpoints on its first line, then a status line a second.
   std::printf("demo: world '%s', mode %s, output %s\n", o.world.c_str(), o.mode.c_str(),
               out.c_str());
-  std::vector<std::string> sim_args{
-      sim_bin, "--world",    o.world,          "--seed", std::to_string(o.seed),
-      "--out", out.string(), "--status-every", "1",      "--route-delay",
-      "3"};
+  std::vector<std::string> sim_args{sim_bin,
+                                    "--world",
+                                    o.world,
+                                    "--seed",
+                                    std::to_string(o.seed),
+                                    "--out",
+                                    out.string(),
+                                    "--status-every",
+                                    "1",
+                                    "--route-delay",
+                                    "3",
+                                    "--pattern",
+                                    o.pattern,
+                                    "--route-speed",
+                                    std::to_string(o.speed_m_s),
+                                    "--route-turn-deg-s",
+                                    std::to_string(o.turn_deg_s)};
   if (o.duration_s > 0) {
     sim_args.push_back("--duration");
     sim_args.push_back(std::to_string(o.duration_s));
@@ -133,7 +205,26 @@ int run_demo(const DemoOptions& o) {
   c.servo.transport = config::ModbusTransport::kTcp;
   c.servo.host = modbus.substr(0, modbus.rfind(':'));
   c.servo.port = std::stoi(modbus.substr(modbus.rfind(':') + 1));
-  c.servo.speed_deg_s = 75.0;  // 1 deg per scan line at 75 Hz: a 4.8 s yawing scan (paper 001)
+  // The scanner: 1 deg per line at 75 Hz, a 4.8 s yawing scan (paper 001); the simulated robot's
+  // mount as calibrated (its systematic errors, from the simulator).
+  c.scanner.pattern = o.pattern == "yawing_top" ? config::ScanPatternName::kYawingTop
+                                                : config::ScanPatternName::kYawing;
+  const nlohmann::json mount = endpoints.value("mount", nlohmann::json::object());
+  c.scanner.drive_x_m = mount.value("drive_x_m", c.scanner.drive_x_m);
+  c.scanner.drive_y_m = mount.value("drive_y_m", c.scanner.drive_y_m);
+  c.scanner.drive_z_m = mount.value("drive_z_m", c.scanner.drive_z_m);
+  c.scanner.axis_roll_deg = mount.value("axis_roll_deg", 0.0);
+  c.scanner.axis_pitch_deg = mount.value("axis_pitch_deg", 0.0);
+  c.scanner.lms_z_m = mount.value("lms_z_m", c.scanner.lms_z_m);
+  c.scanner.range_bias_m = mount.value("range_bias_m", 0.0);
+  // Dead reckoning from the route's start: the clouds come out in the world frame.
+  c.base.initial_x_m = num(endpoints, nlohmann::json::json_pointer("/start/x_m"));
+  c.base.initial_y_m = num(endpoints, nlohmann::json::json_pointer("/start/y_m"));
+  c.base.initial_yaw_deg = num(endpoints, nlohmann::json::json_pointer("/start/yaw_deg"));
+  c.clouds.out_dir = (out / "clouds").string();
+  c.clouds.formats = {config::CloudFormatName::kPly, config::CloudFormatName::k3dtk};
+  c.recording.enabled = true;
+  c.recording.dir = (out / "sessions").string();
   const std::string config_path = (out / "yawscand.yaml").string();
   if (auto ok = drivers::write_file_atomic(config_path, config::to_yaml(c)); !ok) {
     return fail(ok.error().message);
@@ -188,15 +279,16 @@ int run_demo(const DemoOptions& o) {
     telemetry << row << std::flush;
     if (++tick % 4 == 0) {
       std::printf(
-          "demo: %5.0f s  route %3.0f%%  LMS scans %6.0f  drive %5.1f deg/s (%s)  "
-          "odometry %.2f m driven\n",
+          "demo: %5.0f s  route %3.0f%%  LMS lines %6.0f  drive %5.1f deg/s (%s)  "
+          "odometry %.2f m driven  3D scans %.0f\n",
           t, 100.0 * num(truth, P("/route/progress")), num(status, P("/devices/lms/scans")),
           num(status, P("/assembler/drive/speed_deg_s")),
           status.contains(P("/assembler/drive/clock/locked")) &&
                   status[P("/assembler/drive/clock/locked")] == true
               ? "clock locked"
               : "aligning clock",
-          num(status, P("/assembler/odometry/distance_m")));
+          num(status, P("/assembler/odometry/distance_m")),
+          num(status, P("/assembler/scans/scans")));
       std::fflush(stdout);
     }
     const bool route_done = truth.contains(P("/route/done")) && truth[P("/route/done")] == true;
@@ -211,24 +303,29 @@ int run_demo(const DemoOptions& o) {
   const auto sim_exit = sim->wait_exit(30s);
   truth = last_json_line(sim_out);
 
-  // The daemon's dead reckoning starts at the route's start pose: compare in that frame.
-  const double x = num(status, P("/assembler/odometry/x_m"));
-  const double y = num(status, P("/assembler/odometry/y_m"));
-  const double sx = num(endpoints, P("/start/x_m")), sy = num(endpoints, P("/start/y_m"));
-  const double syaw = num(endpoints, P("/start/yaw_deg")) * std::numbers::pi / 180.0;
-  const double wx = sx + std::cos(syaw) * x - std::sin(syaw) * y;
-  const double wy = sy + std::sin(syaw) * x + std::cos(syaw) * y;
-  const double ex = wx - num(truth, P("/truth/x_m")), ey = wy - num(truth, P("/truth/y_m"));
+  // The daemon's dead reckoning starts at the route's start pose (base.initial_*): world frame.
+  const double ex = num(status, P("/assembler/odometry/x_m")) - num(truth, P("/truth/x_m"));
+  const double ey = num(status, P("/assembler/odometry/y_m")) - num(truth, P("/truth/y_m"));
   nlohmann::json summary = {
       {"world", o.world},
       {"duration_s", num(truth, P("/t_s"))},
       {"route_done", truth.contains(P("/route/done")) && truth[P("/route/done")] == true},
       {"lms_scans", num(status, P("/devices/lms/scans"))},
+      {"scans_3d", num(status, P("/assembler/scans/scans"))},
+      {"latency_ms", status.contains(P("/assembler/scans/latency_ms"))
+                         ? status[P("/assembler/scans/latency_ms")]
+                         : nlohmann::json(nullptr)},
       {"distance_m", num(status, P("/assembler/odometry/distance_m"))},
       {"odometry_end_error_m", std::hypot(ex, ey)},
       {"daemon_exit", daemon_exit ? nlohmann::json(*daemon_exit) : nlohmann::json(nullptr)},
       {"simulator_exit", sim_exit ? nlohmann::json(*sim_exit) : nlohmann::json(nullptr)},
   };
+  const nlohmann::json accuracy =
+      evaluate_clouds(out / "clouds", endpoints.value("ground_truth", ""));
+  summary["accuracy"] = accuracy.is_null() ? nlohmann::json(nullptr) : accuracy["total"];
+  if (!accuracy.is_null()) {
+    (void)drivers::write_file_atomic((out / "accuracy.json").string(), accuracy.dump(2) + "\n");
+  }
   (void)drivers::write_file_atomic((out / "summary.json").string(), summary.dump(2) + "\n");
   std::printf(
       "demo: done after %.0f s: %.0f LMS scans, %.2f m driven, dead reckoning %.3f m off "
@@ -236,7 +333,8 @@ int run_demo(const DemoOptions& o) {
       num(truth, P("/t_s")), num(status, P("/devices/lms/scans")),
       num(status, P("/assembler/odometry/distance_m")), std::hypot(ex, ey));
   std::printf(
-      "demo: results in %s: summary.json, status.json, telemetry.csv, yawscand.yaml, "
+      "demo: results in %s: clouds/ (scanNNN.ply, .3d, .pose), accuracy.json, sessions/ (for "
+      "`yawscanctl replay`), summary.json, status.json, telemetry.csv, yawscand.yaml, "
       "yawscand.log, sim.jsonl; ground truth in %s\n",
       out.c_str(), endpoints.value("ground_truth", "?").c_str());
   const bool ok = daemon_exit == 0 && sim_exit == 0 && !g_interrupted;
@@ -259,6 +357,13 @@ void add_demo_command(CLI::App& app, Action& action) {
   demo->add_option("--duration", opts.duration_s,
                    "stop after S seconds (default: the route's end)");
   demo->add_option("--seed", opts.seed, "the simulator's seed")->capture_default_str();
+  demo->add_option("--speed", opts.speed_m_s, "drive the route at this speed (m/s)")
+      ->capture_default_str();
+  demo->add_option("--turn-rate", opts.turn_deg_s, "turn at this rate on the route (deg/s)")
+      ->capture_default_str();
+  demo->add_option("--pattern", opts.pattern, "yawing (360 deg scans) or yawing_top (180 deg)")
+      ->check(CLI::IsMember({"yawing", "yawing_top"}))
+      ->capture_default_str();
   demo->callback([&action] { action = [] { return run_demo(opts); }; });
 }
 

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   add_drive_commands(app, action);
   add_base_commands(app, action);
   add_demo_command(app, action);
+  add_replay_command(app, action);
+  add_eval_commands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

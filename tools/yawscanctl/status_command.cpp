@@ -112,6 +112,31 @@ void print_human(const nlohmann::json& s) {
     const auto& o = s["assembler"]["odometry"];
     std::printf("odometry: x %.3f m, y %.3f m, yaw %.1f deg, %.2f m driven\n", o.value("x_m", 0.0),
                 o.value("y_m", 0.0), o.value("yaw_deg", 0.0), o.value("distance_m", 0.0));
+    const auto& sc = s["assembler"]["scans"];
+    const auto u = [&](const char* key) {
+      return static_cast<unsigned long long>(sc.value(key, 0ULL));
+    };
+    std::printf(
+        "3D scans: %llu finished (%llu partial), %llu points from %llu lines; dropped lines: "
+        "%llu no drive, %llu no pose; latency p99 %.2f ms\n",
+        u("scans"), u("partial_scans"), u("points"), u("lines_used"), u("lines_no_drive"),
+        u("lines_no_pose"), sc.contains("latency_ms") ? sc["latency_ms"].value("p99", 0.0) : 0.0);
+  }
+  if (s.contains("clouds") && s["clouds"].is_object()) {
+    const auto& c = s["clouds"];
+    std::printf(
+        "clouds: %llu written to %s, %llu failed%s\n",
+        static_cast<unsigned long long>(c.value("written", 0ULL)),
+        c.value("out_dir", std::string()).empty() ? "(not written)"
+                                                  : c.value("out_dir", "").c_str(),
+        static_cast<unsigned long long>(c.value("failed", 0ULL)),
+        c["last_error"].is_string() ? (": " + c["last_error"].get<std::string>()).c_str() : "");
+  }
+  if (s.contains("recording") && s["recording"].is_object()) {
+    const auto& r = s["recording"];
+    std::printf("recording: %s, %llu records, %llu lost\n", r.value("path", "?").c_str(),
+                static_cast<unsigned long long>(r.value("records", 0ULL)),
+                static_cast<unsigned long long>(r.value("lost", 0ULL)));
   }
   std::printf("\n%-10s %-6s %4s %-6s %9s %10s %8s %8s %17s %s\n", "thread", "policy", "prio",
               "cpus", "period", "cycles", "overruns", "missed", "latency avg/max", "state");

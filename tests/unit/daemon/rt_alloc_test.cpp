@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <new>
+#include <numbers>
 #include <thread>
 
 #include "yawscan/daemon/assembler.hpp"
@@ -13,6 +15,7 @@
 #include "yawscan/daemon/rt/periodic_loop.hpp"
 #include "yawscan/daemon/rt/rt_log.hpp"
 #include "yawscan/daemon/rt/spsc_ring.hpp"
+#include "yawscan/daemon/session_recorder.hpp"
 #include "yawscan/drivers/can/base_frames.hpp"
 #include "yawscan/drivers/can/scan_drive_frames.hpp"
 #include "yawscan/drivers/can/user_can_wire.hpp"
@@ -128,7 +131,7 @@ TEST(RtAllocation, CanRxStepAndAssemblerStepAllocateNothing) {
   c.can.backend = config::CanBackend::kUser;
   c.can.interface = bus;
   CanLink link(c.can, c.scan_drive, c.base);
-  Assembler assembler(c, &link, nullptr);
+  Assembler assembler(c, inputs_of(nullptr, &link, nullptr), AssemblerOutputs{});
   link.start();
   for (int i = 0; i < 500 && hub->peers() == 0; ++i)
     hub->poll_once(std::chrono::milliseconds(10), {});
@@ -147,7 +150,7 @@ TEST(RtAllocation, CanRxStepAndAssemblerStepAllocateNothing) {
     for (int k = 0; k < count; ++k) {
       n += allocations_on_this_thread_in([&] {
         link.rx_step(mono_now(), log);
-        assembler.step(mono_now(), log);
+        assembler.step(mono_now(), log, &mono_now);
       });
     }
   };
@@ -176,6 +179,66 @@ TEST(RtAllocation, CanRxStepAndAssemblerStepAllocateNothing) {
   EXPECT_GT(s["frames"]["drive"]["lost"].get<int>(), 0);
   EXPECT_GT(assembler.status(mono_now())["odometry"]["wheel_samples"].get<int>(), 0);
   link.stop();
+}
+
+// The whole assembly: drive samples, odometry and LMS lines in, move-compensated points out to
+// the stream ring and finished 3D scans to the cloud pool (and a session recorder's tap).
+TEST(RtAllocation, AssemblingLinesIntoScansAllocatesNothing) {
+  config::YawscanConfig c;
+  SpscRing<LmsLine> lines(64);
+  SpscRing<DriveSample> drive(4096);
+  SpscRing<WheelSample> wheels(4096);
+  SpscRing<GyroSample> gyro(4096);
+  SpscRing<StreamPoint> stream(1 << 16);
+  CloudPool pool(3, 70000, 1000);
+  AssemblerInputs in;
+  in.lines = &lines;
+  in.drive = &drive;
+  in.wheels = &wheels;
+  in.gyro = &gyro;
+  config::RecordingConfig rc;
+  rc.dir = ::testing::TempDir() + "alloc-session-" + std::to_string(::getpid());
+  auto recorder = SessionRecorder::open(rc, "s", "{}");
+  ASSERT_TRUE(recorder.has_value()) << recorder.error().message;
+  Assembler assembler(c, in, AssemblerOutputs{&pool, &stream, recorder->get()});
+  RtLog log(256);
+  LmsLine line;
+  line.count.values = 181;
+  line.count.units = drivers::lms::Units::kMm;
+  for (std::size_t i = 0; i < 181; ++i) line.raw[i] = static_cast<std::uint16_t>(2000 + 10 * i);
+  line.timing.period = core::Nanos{13'333'333};
+  const double speed = 75.0 * std::numbers::pi / 180.0;  // rad/s
+  long n = 0;
+  std::uint64_t finished = 0;
+  const core::MonoTime t0 = core::mono_from_ns(1'000'000'000);
+  for (int ms = 0; ms < 11'000; ++ms) {  // 11 s: two full yawing scans at 75 deg/s
+    const core::MonoTime t = t0 + std::chrono::milliseconds(ms);
+    const double angle = std::fmod(speed * ms * 1e-3, 2.0 * std::numbers::pi);
+    drive.try_push(DriveSample{t, static_cast<std::uint32_t>(ms * 1000), angle, 0, 0});
+    if (ms % 5 == 0) gyro.try_push(GyroSample{t, 0.1, true, 0});
+    if (ms % 10 == 0) wheels.try_push(WheelSample{t, 0.005 * ms * 1e-1, 0.005 * ms * 1e-1, 0, 0});
+    if (ms % 13 == 0 && ms > 100) {
+      line.received = t;
+      line.timing.sweep_end = t - std::chrono::milliseconds(21);
+      line.seq++;
+      lines.try_push(line);
+    }
+    n += allocations_on_this_thread_in([&] { assembler.step(t, log, &mono_now); });
+    StreamPoint p;
+    while (stream.try_pop(p)) {
+    }
+    while (core::Cloud* cloud = pool.next_finished()) {
+      ++finished;
+      pool.release(cloud);
+    }
+  }
+  EXPECT_EQ(n, 0);
+  const nlohmann::json s = assembler.status(t0);
+  EXPECT_GE(finished, 1u) << s.dump(1);
+  EXPECT_GT(s["scans"]["points"].get<std::uint64_t>(), 100000u) << s.dump(1);
+  EXPECT_EQ(s["scans"]["lines_no_drive"].get<std::uint64_t>(), 0u) << s.dump(1);
+  EXPECT_GT((*recorder)->status()["lost"].get<std::uint64_t>(), 0u);  // never started: full
+  (*recorder)->stop();
 }
 
 }  // namespace

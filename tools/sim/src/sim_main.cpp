@@ -33,6 +33,11 @@ int main(int argc, char** argv) {
   app.add_option("--pattern", pattern, "yawing (vertical fan, 360 deg) or yawing_top (fan up)")
       ->check(CLI::IsMember({"yawing", "yawing_top"}))
       ->capture_default_str();
+  app.add_option("--route-speed", c.route_speed_m_s, "drive the route at this speed (m/s)");
+  app.add_option("--route-turn-deg-s", c.route_turn_deg_s, "turn at this rate on the route");
+  app.add_option("--axis-roll-deg", c.axis_roll_deg, "tilt of the drive axis about x (error)");
+  app.add_option("--axis-pitch-deg", c.axis_pitch_deg, "tilt of the drive axis about y (error)");
+  app.add_option("--range-bias-m", c.range_bias_m, "the LMS's range error (measured - true)");
   app.add_option("--mode", mode, "scripted (drive the route) or commands (velocity commands)")
       ->check(CLI::IsMember({"scripted", "commands"}))
       ->capture_default_str();

@@ -18,12 +18,16 @@ namespace {
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
 // The robot's scanner: the drive's axis 0.55 m above the floor under the base centre, 0.1 m
-// ahead of it; the LMS's optical centre 0.1 m above the drive flange, on the axis.
-core::ScannerMount robot_mount(core::ScanPattern pattern) {
+// ahead of it (tilted as configured); the LMS's optical centre 0.1 m above the drive flange, on
+// the axis; its range bias.
+core::ScannerMount robot_mount(const SimulationConfig& c) {
   core::ScannerMount m;
-  m.pattern = pattern;
-  m.drive_in_base.translation() = Eigen::Vector3d(0.1, 0.0, 0.55);
+  m.pattern = c.pattern;
+  m.drive_in_base = Eigen::Translation3d(0.1, 0.0, 0.55) *
+                    Eigen::AngleAxisd(c.axis_roll_deg / kDeg, Eigen::Vector3d::UnitX()) *
+                    Eigen::AngleAxisd(c.axis_pitch_deg / kDeg, Eigen::Vector3d::UnitY());
   m.lms_in_drive = Eigen::Vector3d(0.0, 0.0, 0.1);
+  m.range_bias_m = c.range_bias_m;
   return m;
 }
 
@@ -40,6 +44,8 @@ core::Expected<std::unique_ptr<Simulation>> Simulation::open(SimulationConfig co
   auto world = world::load_named_world(c.world);
   if (!world) return tl::unexpected(world.error());
   s->world_ = std::move(*world);
+  if (c.route_speed_m_s > 0) s->world_.route.speed_m_s = c.route_speed_m_s;
+  if (c.route_turn_deg_s > 0) s->world_.route.turn_rad_s = c.route_turn_deg_s / kDeg;
   s->caster_ = std::make_unique<world::RayCaster>(s->world_);
   std::error_code ec;
   std::filesystem::create_directories(std::filesystem::path(c.out_dir) / "ground_truth", ec);
@@ -81,7 +87,7 @@ core::Expected<std::unique_ptr<Simulation>> Simulation::open(SimulationConfig co
 
   BaseSim* base = &s->robot_->base();
   ScanDriveSim* drive = &s->robot_->drive();
-  s->truth_.mount = robot_mount(c.pattern);
+  s->truth_.mount = robot_mount(c);
   // A beam just newer than the last 1 kHz tick takes the newest pose (at most 1 ms of motion).
   s->truth_.base_pose = [base](core::MonoTime t) -> std::optional<Eigen::Isometry3d> {
     const auto p = base->pose_at(t);
@@ -189,6 +195,14 @@ nlohmann::json Simulation::endpoints() const {
         {"y_m", world_.start.y()},
         {"yaw_deg", world_.start.z() * kDeg}}},
       {"pattern", config_.pattern == core::ScanPattern::kYawing ? "yawing" : "yawing_top"},
+      {"mount",
+       {{"drive_x_m", 0.1},
+        {"drive_y_m", 0.0},
+        {"drive_z_m", 0.55},
+        {"axis_roll_deg", config_.axis_roll_deg},
+        {"axis_pitch_deg", config_.axis_pitch_deg},
+        {"lms_z_m", 0.1},
+        {"range_bias_m", config_.range_bias_m}}},
       {"mode", config_.scripted ? "scripted" : "commands"}};
 }
 

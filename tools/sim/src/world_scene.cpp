@@ -46,8 +46,10 @@ std::optional<LmsEcho> WorldScene::echo(double time_s, double angle_deg, double 
   const Eigen::Vector3d direction = base->linear() * ray.direction;
   rays_.fetch_add(1, std::memory_order_relaxed);
   const auto r = model_.measure(caster_, origin, direction, core::to_seconds(t - truth_.epoch));
-  if (!r || r->range_m > max_range_m) return std::nullopt;
-  return LmsEcho{r->range_m, r->intensity};
+  if (!r) return std::nullopt;
+  const double measured = r->range_m + truth_.mount.range_bias_m;  // the unit's systematic error
+  if (measured > max_range_m) return std::nullopt;
+  return LmsEcho{measured, r->intensity};
 }
 
 }  // namespace yawscan::sim

@@ -63,6 +63,13 @@ struct AbsolutePath {
   }
 };
 
+// An absolute path, or empty (the feature is off).
+struct OptionalAbsolutePath {
+  Reason operator()(const std::string& s) const {
+    return s.empty() ? std::nullopt : AbsolutePath{}(s);
+  }
+};
+
 // A table of an enum's names, found by ADL through `enum_names(E{})` by the YAML binders.
 template <class E, std::size_t N>
 using EnumNames = std::array<std::pair<std::string_view, E>, N>;

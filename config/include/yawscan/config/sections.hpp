@@ -102,9 +102,10 @@ struct ThreadSpec {
   }
 };
 
-inline ThreadSpec fifo_thread(int priority) {
+inline ThreadSpec fifo_thread(int priority, int period_us = 1000) {
   ThreadSpec t;
   t.priority = priority;
+  t.period_us = period_us;
   return t;
 }
 
@@ -113,7 +114,7 @@ struct ThreadsConfig {
   ThreadSpec lms_rx = fifo_thread(80);
   ThreadSpec can_rx = fifo_thread(80);
   ThreadSpec gpio_rx = fifo_thread(75);
-  ThreadSpec assembler = fifo_thread(70);
+  ThreadSpec assembler = fifo_thread(70, 250);  // 4 kHz: points out within 0.5 ms
 
   template <class V>
   void visit(V& v) {
@@ -283,6 +284,11 @@ struct BaseConfig {
   int command_timeout_ms = 250;      // the base stops when commands stop for this long
   double max_speed_m_s = 1.0;
   double max_turn_rad_s = 1.5;
+  // Where the base starts in the world frame (dead reckoning integrates from here).
+  double initial_x_m = 0.0;
+  double initial_y_m = 0.0;
+  double initial_z_m = 0.0;
+  double initial_yaw_deg = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -300,6 +306,10 @@ struct BaseConfig {
     v.field("command_timeout_ms", command_timeout_ms, Range<int>{10, 10000});
     v.field("max_speed_m_s", max_speed_m_s, Range<double>{0.01, 10.0});
     v.field("max_turn_rad_s", max_turn_rad_s, Range<double>{0.01, 20.0});
+    v.field("initial_x_m", initial_x_m, Range<double>{-1e6, 1e6});
+    v.field("initial_y_m", initial_y_m, Range<double>{-1e6, 1e6});
+    v.field("initial_z_m", initial_z_m, Range<double>{-1e4, 1e4});
+    v.field("initial_yaw_deg", initial_yaw_deg, Range<double>{-360.0, 360.0});
   }
 };
 
@@ -339,6 +349,101 @@ struct GpioConfig {
   }
 };
 
+enum class ScanPatternName { kYawing, kYawingTop };
+inline constexpr EnumNames<ScanPatternName, 2> kScanPatternNames{
+    {{"yawing", ScanPatternName::kYawing}, {"yawing_top", ScanPatternName::kYawingTop}}};
+constexpr const auto& enum_names(ScanPatternName) { return kScanPatternNames; }
+
+// The 3D scanner: pattern, drive speed, and the calibrated mount (paper 001's systematic errors;
+// docs/config.md "scanner"). The encoder zero is scan_drive.zero_offset_deg.
+struct ScannerConfig {
+  ScanPatternName pattern = ScanPatternName::kYawing;
+  double drive_step_deg = 1.0;    // drive turn per LMS line: 1 deg lines at 75 Hz -> 75 deg/s
+  bool match_drive_speed = true;  // the servo's set point follows drive_step_deg and the line rate
+  double drive_x_m = 0.1;         // the drive frame's origin (its flange on the axis) in the base
+  double drive_y_m = 0.0;
+  double drive_z_m = 0.55;
+  double drive_yaw_deg = 0.0;   // drive angle 0 against the base's x axis
+  double axis_roll_deg = 0.0;   // tilt of the turning axis about the base's x axis
+  double axis_pitch_deg = 0.0;  // ... and about its y axis
+  double lms_x_m = 0.0;         // the LMS's optical centre in the drive frame at angle 0
+  double lms_y_m = 0.0;
+  double lms_z_m = 0.1;
+  double range_bias_m = 0.0;  // measured minus true range
+  double min_range_m = 0.1;   // nearer returns are dropped (the robot, the window)
+  double max_range_m = 80.0;
+  double shadow_filter_deg = 10.0;  // mixed pixels / grazing returns dropped below this; 0: off
+  int max_extrapolation_ms = 50;    // how far past the newest odometry a beam's pose may be
+  int line_wait_ms = 40;            // a line waits this long for its poses and drive angles
+  template <class V>
+  void visit(V& v) {
+    v.field("pattern", pattern);
+    v.field("drive_step_deg", drive_step_deg, Range<double>{0.05, 10.0});
+    v.field("match_drive_speed", match_drive_speed);
+    v.field("drive_x_m", drive_x_m, Range<double>{-10.0, 10.0});
+    v.field("drive_y_m", drive_y_m, Range<double>{-10.0, 10.0});
+    v.field("drive_z_m", drive_z_m, Range<double>{-10.0, 10.0});
+    v.field("drive_yaw_deg", drive_yaw_deg, Range<double>{-360.0, 360.0});
+    v.field("axis_roll_deg", axis_roll_deg, Range<double>{-10.0, 10.0});
+    v.field("axis_pitch_deg", axis_pitch_deg, Range<double>{-10.0, 10.0});
+    v.field("lms_x_m", lms_x_m, Range<double>{-1.0, 1.0});
+    v.field("lms_y_m", lms_y_m, Range<double>{-1.0, 1.0});
+    v.field("lms_z_m", lms_z_m, Range<double>{-1.0, 1.0});
+    v.field("range_bias_m", range_bias_m, Range<double>{-1.0, 1.0});
+    v.field("min_range_m", min_range_m, Range<double>{0.0, 80.0});
+    v.field("max_range_m", max_range_m, Range<double>{0.1, 200.0});
+    v.field("shadow_filter_deg", shadow_filter_deg, Range<double>{0.0, 45.0});
+    v.field("max_extrapolation_ms", max_extrapolation_ms, Range<int>{0, 1000});
+    v.field("line_wait_ms", line_wait_ms, Range<int>{1, 1000});
+  }
+};
+
+enum class CloudFormatName { kPly, kPlyAscii, kPcd, kPcdAscii, k3dtk, k3dtkReflectance };
+inline constexpr EnumNames<CloudFormatName, 6> kCloudFormatNames{
+    {{"ply", CloudFormatName::kPly},
+     {"ply_ascii", CloudFormatName::kPlyAscii},
+     {"pcd", CloudFormatName::kPcd},
+     {"pcd_ascii", CloudFormatName::kPcdAscii},
+     {"3dtk", CloudFormatName::k3dtk},
+     {"3dtk_reflectance", CloudFormatName::k3dtkReflectance}}};
+constexpr const auto& enum_names(CloudFormatName) { return kCloudFormatNames; }
+
+// Finished 3D clouds: their pool, and where they are written (docs/formats.md).
+struct CloudsConfig {
+  int pool = 4;               // clouds allocated at start (assembling, queued, being written)
+  int max_points = 262144;    // per cloud
+  int max_lines = 4096;       // per cloud (its pose track)
+  bool keep_partial = false;  // also hand on the partial scans at start, stop and after gaps
+  std::string out_dir;        // empty: clouds are not written
+  std::vector<CloudFormatName> formats{CloudFormatName::kPly};
+  int keep = 0;                       // 0: keep every file; n: only the newest n scans
+  int stream_ring_capacity = 131072;  // points for the stream (TCP server)
+  template <class V>
+  void visit(V& v) {
+    v.field("pool", pool, Range<int>{2, 64});
+    v.field("max_points", max_points, Range<int>{1000, 16777216});
+    v.field("max_lines", max_lines, Range<int>{16, 65536});
+    v.field("keep_partial", keep_partial);
+    v.field("out_dir", out_dir, OptionalAbsolutePath{});
+    v.field("formats", formats);
+    v.field("keep", keep, Range<int>{0, 1000000});
+    v.field("stream_ring_capacity", stream_ring_capacity, Range<int>{1024, 16777216});
+  }
+};
+
+// The session recording: everything the assembler consumed, for `yawscanctl replay`.
+struct RecordingConfig {
+  bool enabled = false;
+  std::string dir = "/var/lib/yawscand/sessions";  // a session directory per daemon start
+  int ring_capacity = 16384;                       // records buffered for the writer
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled);
+    v.field("dir", dir, AbsolutePath{});
+    v.field("ring_capacity", ring_capacity, Range<int>{256, 1048576});
+  }
+};
+
 struct YawscanConfig {
   DaemonConfig daemon;
   LogConfig log;
@@ -351,6 +456,9 @@ struct YawscanConfig {
   BaseConfig base;
   ServoConfig servo;
   GpioConfig gpio;
+  ScannerConfig scanner;
+  CloudsConfig clouds;
+  RecordingConfig recording;
 
   template <class V>
   void visit(V& v) {
@@ -365,6 +473,9 @@ struct YawscanConfig {
     v.field("base", base);
     v.field("servo", servo);
     v.field("gpio", gpio);
+    v.field("scanner", scanner);
+    v.field("clouds", clouds);
+    v.field("recording", recording);
   }
 };
 

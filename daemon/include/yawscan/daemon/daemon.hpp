@@ -15,6 +15,7 @@
 #include "yawscan/config/sections.hpp"
 #include "yawscan/daemon/assembler.hpp"
 #include "yawscan/daemon/can_link.hpp"
+#include "yawscan/daemon/cloud_writer.hpp"
 #include "yawscan/daemon/control_server.hpp"
 #include "yawscan/daemon/gpio_link.hpp"
 #include "yawscan/daemon/heartbeat_monitor.hpp"
@@ -23,6 +24,7 @@
 #include "yawscan/daemon/rt/log_drain.hpp"
 #include "yawscan/daemon/rt/rt_thread.hpp"
 #include "yawscan/daemon/servo_link.hpp"
+#include "yawscan/daemon/session_recorder.hpp"
 
 namespace yawscan::daemon {
 
@@ -62,8 +64,14 @@ class Daemon {
     std::unique_ptr<CanLink> can;      // rx_step on can_rx
     std::unique_ptr<GpioLink> gpio;    // rx_step on gpio_rx
     std::unique_ptr<ServoLink> servo;  // its own poller thread
+    // The assembler's outputs (declared first: they outlive it).
+    std::unique_ptr<CloudPool> clouds;
+    std::unique_ptr<SpscRing<StreamPoint>> stream;
+    std::unique_ptr<SessionRecorder> recorder;  // recording.enabled
+    std::unique_ptr<CloudWriter> writer;        // its own thread
     std::unique_ptr<Assembler> assembler;
     void stop();
+    void finish();  // after the hard-timed threads stopped: the scan in progress, files closed
   };
   Devices devices_;
   // Held shared by control commands that talk to a device (they may wait on it), exclusively

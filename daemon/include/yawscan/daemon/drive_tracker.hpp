@@ -12,11 +12,13 @@
 #include <nlohmann/json.hpp>
 
 #include "yawscan/config/sections.hpp"
+#include "yawscan/core/angle_history.hpp"
 #include "yawscan/core/device_clock.hpp"
 #include "yawscan/daemon/can_samples.hpp"
 #include "yawscan/daemon/gpio_link.hpp"
 #include "yawscan/daemon/rt/rt_log.hpp"
 #include "yawscan/daemon/rt/spsc_ring.hpp"
+#include "yawscan/daemon/session_tap.hpp"
 
 namespace yawscan::daemon {
 
@@ -24,29 +26,25 @@ class DriveTracker {
  public:
   explicit DriveTracker(const config::ScanDriveConfig& config);
 
-  // Pops what the rings hold. Either ring may be null (its device is disabled).
-  void step(core::MonoTime now, SpscRing<DriveSample>* drive, SpscRing<IndexEdge>* index,
-            RtLog& log);
+  // Pops what the rings hold (shown to `tap` if set). Either ring may be null (its device is
+  // disabled). Returns how many items it popped.
+  std::size_t step(core::MonoTime now, SpscRing<DriveSample>* drive, SpscRing<IndexEdge>* index,
+                   RtLog& log, SessionTap* tap = nullptr);
   // The unwrapped drive angle (rad) at host time `t`, between the oldest and newest sample kept
   // (about 0.25 s). Assembler thread only.
-  std::optional<double> angle_at(core::MonoTime t) const;
+  std::optional<double> angle_at(core::MonoTime t) const { return history_.angle_at(t); }
+  const core::AngleHistory& history() const { return history_; }
 
   nlohmann::json status(core::MonoTime now) const;  // any thread
 
  private:
-  struct Aligned {
-    core::MonoTime time{};
-    double angle_rad = 0.0;  // unwrapped
-  };
   void add(const DriveSample& s, RtLog& log);
   void check_index(const IndexEdge& e, RtLog& log);
   void check_missing_index(core::MonoTime now, RtLog& log);
 
   config::ScanDriveConfig config_;
   core::DeviceClock clock_;
-  std::array<Aligned, 256> history_{};
-  std::size_t count_ = 0;
-  std::size_t head_ = 0;  // next write
+  core::AngleHistory history_{256};
   bool have_angle_ = false;
   double last_raw_rad_ = 0.0;
   double unwrapped_rad_ = 0.0;

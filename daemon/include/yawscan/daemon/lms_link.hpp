@@ -30,6 +30,7 @@ namespace yawscan::daemon {
 // One decoded scan with its times, as handed to the assembler.
 struct LmsLine {
   std::uint64_t seq = 0;
+  core::MonoTime received{};  // when lms_rx read the telegram's last byte
   drivers::lms::ScanTiming timing;
   drivers::lms::CountWord count;
   drivers::lms::MeasuringMode mode = drivers::lms::MeasuringMode::k8mFieldsDazzle;

@@ -27,12 +27,18 @@ struct SimulationConfig {
   std::string world = "office";  // a shipped world's name or a file
   std::uint32_t seed = 1;
   std::string out_dir = "yawscan-sim-out";
-  std::string name = "sim";  // the CAN bus's and the GPIO chip's names
-  std::string lms_link;      // the pty's symlink; default OUT/lms291
-  int modbus_port = 0;       // on 127.0.0.1; 0: any free port
-  bool scripted = true;      // drive the world's route (false: follow CAN velocity commands)
-  double route_delay_s = 0;  // stand still this long first (the daemon starts, learns gyro bias)
+  std::string name = "sim";     // the CAN bus's and the GPIO chip's names
+  std::string lms_link;         // the pty's symlink; default OUT/lms291
+  int modbus_port = 0;          // on 127.0.0.1; 0: any free port
+  bool scripted = true;         // drive the world's route (false: follow CAN velocity commands)
+  double route_delay_s = 0;     // stand still this long first (the daemon starts, learns gyro bias)
+  double route_speed_m_s = 0;   // > 0: overrides the route's speed
+  double route_turn_deg_s = 0;  // > 0: overrides the route's turn rate
   core::ScanPattern pattern = core::ScanPattern::kYawing;
+  // Systematic errors of this robot's scanner (paper 001), for the daemon to calibrate away.
+  double axis_roll_deg = 0.0;   // the drive axis tilted about the base's x axis
+  double axis_pitch_deg = 0.0;  // ... and its y axis
+  double range_bias_m = 0.0;    // every range measured this much too long
 };
 
 class Simulation {

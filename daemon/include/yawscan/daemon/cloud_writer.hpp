@@ -1,0 +1,64 @@
+// The cloud writer: a normal-priority thread that takes finished scans from the cloud pool,
+// writes each in the configured formats to clouds.out_dir (atomically: temp file + rename;
+// docs/formats.md), prunes to the newest clouds.keep scans, and gives the cloud back. Until the
+// TCP streamer exists it also empties the stream ring, counting the points. Never waits on the
+// assembler; a slow disk only delays the return of clouds (the assembler then counts
+// no_cloud_points).
+#pragma once
+
+#include <atomic>
+#include <deque>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "yawscan/config/sections.hpp"
+#include "yawscan/core/formats/cloud_format.hpp"
+#include "yawscan/daemon/cloud_pool.hpp"
+#include "yawscan/daemon/stream_point.hpp"
+
+namespace yawscan::daemon {
+
+std::vector<core::formats::CloudFormat> cloud_formats(const config::CloudsConfig& clouds);
+
+// Writes one cloud in every format to DIR/scanNNN.* (the 3DTK name, for all formats alike);
+// returns the paths, or the first error.
+core::Expected<std::vector<std::string>> write_cloud_files(
+    const core::Cloud& cloud, const std::vector<core::formats::CloudFormat>& formats,
+    const std::string& dir);
+
+class CloudWriter {
+ public:
+  CloudWriter(const config::CloudsConfig& config, CloudPool& pool, SpscRing<StreamPoint>* stream);
+  ~CloudWriter();
+
+  void start();
+  void stop();  // writes what is queued first
+  // Writes everything queued now, on the caller's thread (replay, and stop()).
+  void drain();
+
+  nlohmann::json status() const;
+
+ private:
+  void run();
+  void write(core::Cloud* cloud);
+
+  config::CloudsConfig config_;
+  std::vector<core::formats::CloudFormat> formats_;
+  CloudPool& pool_;
+  SpscRing<StreamPoint>* stream_;
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+  std::mutex write_mutex_;  // one writer at a time (the thread, or drain() on stop)
+  std::deque<std::vector<std::string>> kept_;  // files of the newest scans (clouds.keep)
+  mutable std::mutex status_mutex_;
+  std::string last_error_;
+  std::vector<std::string> last_files_;
+  std::atomic<std::uint64_t> written_{0}, failed_{0}, points_{0}, streamed_{0}, removed_{0};
+  std::atomic<double> last_write_s_{0.0};
+};
+
+}  // namespace yawscan::daemon

@@ -1,0 +1,139 @@
+// Session replay (see header).
+#include "yawscan/daemon/session_replay.hpp"
+
+#include <filesystem>
+
+#include "yawscan/config/loader.hpp"
+#include "yawscan/daemon/assembler.hpp"
+#include "yawscan/daemon/cloud_writer.hpp"
+#include "yawscan/daemon/session_format.hpp"
+#include "yawscan/drivers/clock.hpp"
+#include "yawscan/drivers/file_io.hpp"
+
+namespace yawscan::daemon {
+
+namespace {
+
+// Rings as large as one step can fill: the live rings' capacities bound what a step consumed.
+struct ReplayRings {
+  explicit ReplayRings(const config::YawscanConfig& c)
+      : lines(static_cast<std::size_t>(c.lms.ring_capacity) + 8),
+        drive(static_cast<std::size_t>(c.can.ring_capacity) + 8),
+        index(static_cast<std::size_t>(c.gpio.ring_capacity) + 8),
+        wheels(static_cast<std::size_t>(c.can.ring_capacity) + 8),
+        gyro(static_cast<std::size_t>(c.can.ring_capacity) + 8),
+        incline(static_cast<std::size_t>(c.can.ring_capacity) + 8) {}
+  SpscRing<LmsLine> lines;
+  SpscRing<DriveSample> drive;
+  SpscRing<IndexEdge> index;
+  SpscRing<WheelSample> wheels;
+  SpscRing<GyroSample> gyro;
+  SpscRing<InclineSample> incline;
+};
+
+}  // namespace
+
+core::Expected<ReplayResult> replay_session(const std::string& path, const ReplayOptions& options) {
+  const std::string file = std::filesystem::is_directory(path) ? path + "/session.yss" : path;
+  auto bytes = drivers::read_file(file);
+  if (!bytes) return tl::unexpected(bytes.error());
+  auto reader = SessionReader::open(*bytes);
+  if (!reader) return core::make_error(reader.error().code, file + ": " + reader.error().message);
+  std::string yaml = reader->config_yaml();
+  if (!options.assignments.empty()) {
+    auto edited =
+        config::apply_assignments(yaml, file + " (its configuration)", options.assignments);
+    if (!edited) {
+      return core::make_error(core::ErrorCode::kInvalidArgument, config::to_string(edited.error()));
+    }
+    yaml = edited->text;
+  }
+  auto loaded = config::load_config_text(yaml, file + " (its configuration)");
+  if (!loaded) {
+    return core::make_error(core::ErrorCode::kParse, config::to_string(loaded.error()));
+  }
+  config::YawscanConfig config = *loaded;
+  if (!options.out_dir.empty()) config.clouds.out_dir = options.out_dir;
+  if (!options.formats.empty()) {
+    config.clouds.formats.clear();
+    for (const auto f : options.formats) {
+      const auto name = std::string(core::formats::to_string(f));
+      for (const auto& [n, v] : config::kCloudFormatNames) {
+        if (n == name) config.clouds.formats.push_back(v);
+      }
+    }
+  }
+  ReplayResult result;
+  result.out_dir = config.clouds.out_dir;
+  if (config.clouds.out_dir.empty()) {
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            "the recording wrote no clouds (clouds.out_dir was empty): give --out");
+  }
+  ReplayRings rings(config);
+  CloudPool pool(static_cast<std::size_t>(config.clouds.pool),
+                 static_cast<std::size_t>(config.clouds.max_points),
+                 static_cast<std::size_t>(config.clouds.max_lines));
+  CloudWriter writer(config.clouds, pool, nullptr);
+  AssemblerInputs in{&rings.lines, &rings.drive,   &rings.index, &rings.wheels,
+                     &rings.gyro,  &rings.incline, nullptr};
+  Assembler assembler(config, in, AssemblerOutputs{&pool, nullptr, nullptr});
+  RtLog log(4096);
+  const core::MonoTime t0 = drivers::mono_now();
+  core::MonoTime first{}, last{};
+  SessionRecord record;
+  for (;;) {
+    auto more = reader->next(record);
+    if (!more) return core::make_error(more.error().code, file + ": " + more.error().message);
+    if (!*more) break;
+    ++result.records;
+    bool pushed = true;
+    std::visit(
+        [&](const auto& r) {
+          using T = std::decay_t<decltype(r)>;
+          if constexpr (std::is_same_v<T, DriveSample>) pushed = rings.drive.try_push(r);
+          if constexpr (std::is_same_v<T, IndexEdge>) pushed = rings.index.try_push(r);
+          if constexpr (std::is_same_v<T, WheelSample>) pushed = rings.wheels.try_push(r);
+          if constexpr (std::is_same_v<T, GyroSample>) pushed = rings.gyro.try_push(r);
+          if constexpr (std::is_same_v<T, InclineSample>) pushed = rings.incline.try_push(r);
+          if constexpr (std::is_same_v<T, LmsLine>) {
+            pushed = rings.lines.try_push(r);
+            ++result.lines;
+          }
+          if constexpr (std::is_same_v<T, StepMark>) {
+            if (result.steps++ == 0) first = r.now;
+            last = r.now;
+            assembler.step(r.now, log, nullptr);
+            writer.drain();
+            LogRecord discard;
+            while (log.ring().try_pop(discard)) {
+            }
+          }
+          if constexpr (std::is_same_v<T, LostMark>) result.lost += r.records;
+        },
+        record);
+    if (!pushed) {
+      return core::make_error(core::ErrorCode::kParse,
+                              file + ": more inputs in one step than the daemon's rings hold");
+    }
+  }
+  assembler.finish(last, log);
+  writer.drain();
+  const nlohmann::json s = assembler.status(last);
+  result.points = s["scans"]["points"].get<std::uint64_t>();
+  result.scans = s["scans"]["scans"].get<std::uint64_t>();
+  const nlohmann::json w = writer.status();
+  if (w["failed"].get<std::uint64_t>() > 0) {
+    return core::make_error(core::ErrorCode::kIo, w["last_error"].get<std::string>());
+  }
+  result.session_s = core::to_seconds(last - first);
+  result.replay_s = core::to_seconds(drivers::mono_now() - t0);
+  for (const auto& entry : std::filesystem::directory_iterator(result.out_dir)) {
+    if (entry.path().filename().string().rfind("scan", 0) == 0) {
+      result.files.push_back(entry.path().string());
+    }
+  }
+  std::sort(result.files.begin(), result.files.end());
+  return result;
+}
+
+}  // namespace yawscan::daemon
