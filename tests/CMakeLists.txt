@@ -6,6 +6,8 @@ function(yawscan_test name)
   target_compile_definitions(${name} PRIVATE
     YAWSCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" YAWSCAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
   yawscan_target_options(${name})
+  # GoogleTest and GoogleMock parsed once per test binary, not once per file.
+  target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <gmock/gmock.h>)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS ${ARG_LABEL})
   # One target per label builds just those tests (the TSan stage builds pipeline and hil only).

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it (README line 2): formatting, then per preset
 #   release  build with -Werror, every test (unit, pipeline, HIL, service-file checks)
-#   asan     ASan+UBSan build, every test
+#   asan     ASan+UBSan build of the tests and the programs they run, every test
 #   tsan     TSan build, the pipeline and HIL tests
 #   fuzz     clang libFuzzer targets, each run for YAWSCAN_FUZZ_SECONDS (default 10)
 #   aarch64  cross build of yawscan_core and its tests, run under qemu-user
@@ -61,9 +61,14 @@ for stage in $stages; do
       note "format: clang-format --dry-run"
       check "clang-format" clang-format --dry-run -Werror $(git ls-files '*.cpp' '*.hpp')
       ;;
-    release|asan)
-      note "$stage: build and run every test"
-      build "$stage" && run_ctest "$stage"
+    release)
+      note "release: build everything and run every test"
+      build release && run_ctest release
+      ;;
+    asan)
+      note "asan: build the tests (and what they run) and run every test"
+      build asan --target yawscan_tests_unit yawscan_tests_pipeline yawscan_tests_hil yawscand &&
+        run_ctest asan
       ;;
     tsan)
       note "tsan: build and run the pipeline and HIL tests"

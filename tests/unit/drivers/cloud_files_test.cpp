@@ -135,7 +135,9 @@ TEST_F(CloudFiles, ErrorsNameTheFile) {
 }
 
 TEST(CloudFilesShared, ReadsTheThreeDtkExampleScan) {
-  const std::string path = std::string(YAWSCAN_SOURCE_DIR) + "/../shared/data/3dtk_dat/scan000.3d";
+  const std::string path =
+      (fs::path(YAWSCAN_SOURCE_DIR) / ".." / "shared" / "data" / "3dtk_dat" / "scan000.3d")
+          .string();
   if (!fs::exists(path)) GTEST_SKIP() << "no " << path << " (shared data absent)";
   auto c = read_cloud(path);
   ASSERT_TRUE(c) << c.error().message;
