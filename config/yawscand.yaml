@@ -46,7 +46,7 @@ threads:
     policy: fifo
     priority: 70
     cpus: []
-    period_us: 250          # 4 kHz: a line's points are out within 0.5 ms of its last byte
+    period_us: 1000         # and woken by every LMS line: its points are out at once
 
 # The SICK LMS 291 (docs/config.md "lms"). A missing device is not an error: the daemon keeps
 # trying every reconnect_ms and shows why in `yawscanctl status`.

@@ -2,7 +2,7 @@
 # notify and the Daemon; yawscand is its executable.
 yawscan_library(yawscan_daemon
   SOURCES
-    src/rt/log_drain.cpp src/rt/periodic_loop.cpp src/rt/rt_thread.cpp src/rt/thread_setup.cpp
+    src/rt/doorbell.cpp src/rt/log_drain.cpp src/rt/periodic_loop.cpp src/rt/rt_thread.cpp src/rt/thread_setup.cpp
     src/control_protocol.cpp src/control_server.cpp src/daemon.cpp src/heartbeat_monitor.cpp
     src/lms_link.cpp src/logging.cpp src/notifier.cpp src/gpio_link.cpp
     src/can_link.cpp src/drive_tracker.cpp src/assembler.cpp src/scanner_setup.cpp

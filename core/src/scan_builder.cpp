@@ -23,7 +23,11 @@ void ScanBuilder::add_line(std::span<const CloudPoint> points, double line_drive
     if (!partial_ || config_.keep_partial) stats_.no_cloud_points += points.size();
     return;
   }
-  current_->push_track(line_pose);
+  if (!current_->push_track(line_pose)) {  // more lines than clouds.max_lines: the cloud is full
+    stats_.full_points += points.size();
+    current_->dropped += points.size();
+    return;
+  }
   const auto line = static_cast<std::uint32_t>(current_->track.size() - 1);
   for (const CloudPoint& point : points) {
     CloudPoint p = point;

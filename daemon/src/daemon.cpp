@@ -147,7 +147,11 @@ void Daemon::start_pipeline() {
   std::string sched_error, affinity_error;
   const auto stack = static_cast<std::size_t>(config_.memory.prefault_stack_kib) * 1024;
   Devices d;
-  if (config_.lms.enabled) d.lms = std::make_unique<LmsLink>(config_.lms);
+  d.lines_ready = std::make_unique<Doorbell>();
+  if (config_.lms.enabled) {
+    d.lms = std::make_unique<LmsLink>(config_.lms);
+    d.lms->set_doorbell(d.lines_ready.get());
+  }
   if (config_.can.enabled) {
     d.can = std::make_unique<CanLink>(config_.can, config_.scan_drive, config_.base);
   }
@@ -193,9 +197,11 @@ void Daemon::start_pipeline() {
         a->step(now, log, &drivers::mono_now);
       };
     }
+    // The assembler wakes when a line arrives, not only on its period.
+    Doorbell* bell = name == "assembler" ? d.lines_ready.get() : nullptr;
     auto t = std::make_unique<RtThread>(name, *spec,
                                         static_cast<std::size_t>(config_.log.rt_ring_capacity),
-                                        stack, std::move(step));
+                                        stack, std::move(step), bell);
     drain_.add(name, &t->log());
     const ThreadSetupResult r = t->start();
     ++started;
@@ -266,6 +272,7 @@ bool Daemon::stop_pipeline(std::chrono::milliseconds timeout, std::atomic<const 
     (void)d.can.release();
     (void)d.gpio.release();
     (void)d.assembler.release();
+    (void)d.lines_ready.release();
     (void)d.clouds.release();
     (void)d.stream.release();
     (void)d.recorder.release();
@@ -497,6 +504,7 @@ nlohmann::json Daemon::status_json() {
         {"heartbeat", cycles},
         {"cycles", cycles},
         {"overruns", c.overruns.load(std::memory_order_relaxed)},
+        {"rung", c.rung.load(std::memory_order_relaxed)},
         {"missed_deadlines", c.missed.load(std::memory_order_relaxed)},
         {"latency_us",
          {{"last", static_cast<double>(c.last_latency_ns.load(std::memory_order_relaxed)) / 1e3},

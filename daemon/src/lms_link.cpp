@@ -226,7 +226,7 @@ void LmsLink::rx_step(core::MonoTime now, RtLog& log) {
     line_.mode = mode_;
     line_.status = scan_.status.raw;
     std::copy_n(scan_.raw.begin(), scan_.count.values, line_.raw.begin());
-    ring_.try_push(line_);
+    if (ring_.try_push(line_) && doorbell_ != nullptr) doorbell_->ring();  // the assembler
     counters_.last_scan_ns.store(core::to_ns(now), std::memory_order_relaxed);
     const auto jitter = line_.timing.raw_jitter.count();
     if (jitter > counters_.max_jitter_ns.load(std::memory_order_relaxed)) {

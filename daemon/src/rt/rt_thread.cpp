@@ -4,13 +4,13 @@
 namespace yawscan::daemon {
 
 RtThread::RtThread(std::string name, config::ThreadSpec spec, std::size_t log_capacity,
-                   std::size_t prefault_stack_bytes, Step step)
+                   std::size_t prefault_stack_bytes, Step step, Doorbell* doorbell)
     : name_(std::move(name)),
       spec_(std::move(spec)),
       prefault_stack_bytes_(prefault_stack_bytes),
       step_(std::move(step)),
       log_(log_capacity),
-      loop_(std::chrono::microseconds(spec_.period_us)) {}
+      loop_(std::chrono::microseconds(spec_.period_us), nullptr, doorbell) {}
 
 RtThread::~RtThread() {
   request_stop();

@@ -320,3 +320,24 @@ TEST(ScanBuilder, ScanOfIsTheTurnTheAngleLiesIn) {
 
 }  // namespace
 }  // namespace yawscan::core
+
+namespace yawscan::core {
+namespace {
+
+TEST(ScanBuilder, LinesBeyondTheTrackCapacityAreDroppedAndCounted) {
+  VectorSink sink(2, 10'000, 100);  // room for 100 lines per cloud
+  ScanBuilder builder(config());
+  Feeder feed{builder, sink};
+  feed.sweep(350.0, 720.0, 2.0);  // the partial first scan, then 180 lines of scan 1
+  feed.line(720.0);               // finishes scan 1
+  ASSERT_EQ(sink.finished.size(), 1u);
+  const Cloud& c = sink.finished[0];
+  EXPECT_EQ(c.track.size(), 100u);
+  EXPECT_EQ(c.size(), 300u);
+  EXPECT_EQ(c.dropped, 80u * 3u);
+  EXPECT_EQ(builder.stats().full_points, 80u * 3u);
+  for (std::size_t i = 0; i < c.size(); ++i) EXPECT_LT(c.line[i], 100u);
+}
+
+}  // namespace
+}  // namespace yawscan::core

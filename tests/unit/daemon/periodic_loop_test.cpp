@@ -56,5 +56,37 @@ TEST(PeriodicLoop, SlowStepIsCountedAsOverrunAndSkipsMissedDeadlines) {
   EXPECT_EQ(loop.counters().cycles.load(), 4u);
 }
 
+// A long period: without the doorbell the loop would sleep a whole second; each ring steps it at
+// once (on this machine within milliseconds; the test allows far more) and the deadline stays.
+TEST(PeriodicLoop, ADoorbellStepsTheLoopAtOnceBetweenDeadlines) {
+  Doorbell bell;
+  PeriodicLoop loop(std::chrono::seconds(5), nullptr, &bell);
+  std::atomic<bool> stop{false};
+  std::atomic<int> steps{0};
+  std::thread t([&] { loop.run(stop, [&](core::MonoTime) { steps.fetch_add(1); }); });
+  const core::MonoTime t0 = mono_now();
+  for (int i = 1; i <= 3; ++i) {
+    bell.ring();
+    for (int k = 0; k < 20000 && steps.load() < i; ++k) std::this_thread::sleep_for(100us);
+    EXPECT_EQ(steps.load(), i);
+  }
+  EXPECT_LT(mono_now() - t0, std::chrono::seconds(4));  // none waited for the 5 s deadline
+  EXPECT_EQ(loop.counters().rung.load(), 3u);
+  EXPECT_EQ(loop.counters().cycles.load(), 0u);  // no deadline came
+  stop.store(true);
+  bell.ring();  // wakes it to see the stop
+  t.join();
+}
+
+TEST(Doorbell, ARingBeforeTheWaitIsNotLostAndNoRingWaitsForTheDeadline) {
+  Doorbell bell;
+  bell.ring();
+  EXPECT_TRUE(bell.wait_until(mono_now() + std::chrono::seconds(10)));  // returns at once
+  const core::MonoTime deadline = mono_now() + 20ms;
+  EXPECT_FALSE(bell.wait_until(deadline));
+  EXPECT_GE(mono_now(), deadline);
+  EXPECT_EQ(bell.rings(), 1u);
+}
+
 }  // namespace
 }  // namespace yawscan::daemon

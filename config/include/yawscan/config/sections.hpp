@@ -114,7 +114,7 @@ struct ThreadsConfig {
   ThreadSpec lms_rx = fifo_thread(80);
   ThreadSpec can_rx = fifo_thread(80);
   ThreadSpec gpio_rx = fifo_thread(75);
-  ThreadSpec assembler = fifo_thread(70, 250);  // 4 kHz: points out within 0.5 ms
+  ThreadSpec assembler = fifo_thread(70);  // also woken by every LMS line (rt/doorbell.hpp)
 
   template <class V>
   void visit(V& v) {

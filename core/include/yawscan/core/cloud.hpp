@@ -66,7 +66,9 @@ class Cloud {
 
   // Reserves storage for `points` points and `lines` track poses; clear() keeps it.
   void reserve(std::size_t points, std::size_t lines);
-  void clear();  // empties points and the track, keeps the capacity; resets the per-cloud fields
+  // Empties points and the track, keeps the capacity; resets index, origin, start, end and
+  // dropped (pattern and mount stay: whoever fills the cloud next sets them).
+  void clear();
   std::size_t size() const { return x.size(); }
   std::size_t capacity() const { return capacity_; }
   bool empty() const { return x.empty(); }

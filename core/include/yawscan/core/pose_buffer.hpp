@@ -44,7 +44,7 @@ class PoseBuffer {
 
   std::size_t size() const { return ring_.size(); }
   bool empty() const { return ring_.empty(); }
-  MonoTime oldest() const { return ring_.oldest().time; }
+  MonoTime oldest() const { return ring_.oldest().time; }  // oldest() and newest(): not empty()
   MonoTime newest() const { return ring_.newest().time; }
   const PoseBufferConfig& config() const { return config_; }
 

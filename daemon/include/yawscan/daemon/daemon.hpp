@@ -60,10 +60,11 @@ class Daemon {
   std::vector<std::unique_ptr<RtThread>> threads_;
   // The devices and the assembler; they live as long as the pipeline's threads (start_pipeline).
   struct Devices {
-    std::unique_ptr<LmsLink> lms;      // rx_step on lms_rx
-    std::unique_ptr<CanLink> can;      // rx_step on can_rx
-    std::unique_ptr<GpioLink> gpio;    // rx_step on gpio_rx
-    std::unique_ptr<ServoLink> servo;  // its own poller thread
+    std::unique_ptr<Doorbell> lines_ready;  // lms_rx rings the assembler (outlives both)
+    std::unique_ptr<LmsLink> lms;           // rx_step on lms_rx
+    std::unique_ptr<CanLink> can;           // rx_step on can_rx
+    std::unique_ptr<GpioLink> gpio;         // rx_step on gpio_rx
+    std::unique_ptr<ServoLink> servo;       // its own poller thread
     // The assembler's outputs (declared first: they outlive it).
     std::unique_ptr<CloudPool> clouds;
     std::unique_ptr<SpscRing<StreamPoint>> stream;

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "yawscan/config/sections.hpp"
+#include "yawscan/daemon/rt/doorbell.hpp"
 #include "yawscan/daemon/rt/rt_log.hpp"
 #include "yawscan/daemon/rt/spsc_ring.hpp"
 #include "yawscan/drivers/lms/lms_host.hpp"
@@ -63,6 +64,8 @@ class LmsLink {
   void rx_step(core::MonoTime now, RtLog& log);
 
   SpscRing<LmsLine>& ring() { return ring_; }
+  // Rung after every line pushed (the assembler wakes for it); set before the threads start.
+  void set_doorbell(Doorbell* doorbell) { doorbell_ = doorbell; }
   nlohmann::json status() const;
 
  private:
@@ -77,6 +80,7 @@ class LmsLink {
 
   config::LmsConfig config_;
   SpscRing<LmsLine> ring_;
+  Doorbell* doorbell_ = nullptr;
   LmsCounters counters_;
 
   // Shared: the state machine between the two sides.

@@ -1,6 +1,7 @@
 // A periodic loop on clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME): absolute deadlines, so
 // the period does not drift; wake-up latency is measured each cycle; a cycle that ends past its
-// next deadline is an overrun and the missed deadlines are skipped (no catch-up burst).
+// next deadline is an overrun and the missed deadlines are skipped (no catch-up burst). With a
+// doorbell the loop also steps as soon as it rings (between deadlines, which stay on the grid).
 #pragma once
 
 #include <atomic>
@@ -8,6 +9,8 @@
 
 #include "yawscan/core/latency_histogram.hpp"
 #include "yawscan/core/time.hpp"
+#include "yawscan/daemon/rt/clock.hpp"
+#include "yawscan/daemon/rt/doorbell.hpp"
 
 namespace yawscan::daemon {
 
@@ -19,20 +22,27 @@ struct LoopCounters {
   std::atomic<std::int64_t> last_latency_ns{0};
   std::atomic<std::int64_t> max_latency_ns{0};
   std::atomic<std::int64_t> sum_latency_ns{0};
+  std::atomic<std::uint64_t> rung{0};  // steps run early because the doorbell rang
 };
 
 class PeriodicLoop {
  public:
   // `histogram`, if given, is fed every wake-up latency (owned by the caller, used only by
   // the loop's thread while it runs).
-  explicit PeriodicLoop(core::Nanos period, core::LatencyHistogram* histogram = nullptr)
-      : period_(period), histogram_(histogram) {}
+  explicit PeriodicLoop(core::Nanos period, core::LatencyHistogram* histogram = nullptr,
+                        Doorbell* doorbell = nullptr)
+      : period_(period), histogram_(histogram), doorbell_(doorbell) {}
 
   // Runs `step(now)` once per period until `stop` is set; returns after the cycle that saw it.
   template <class Step>
   void run(const std::atomic<bool>& stop, Step&& step) {
     core::MonoTime deadline = start();
     while (!stop.load(std::memory_order_acquire)) {
+      if (doorbell_ != nullptr && doorbell_->wait_until(deadline)) {
+        counters_.rung.fetch_add(1, std::memory_order_relaxed);
+        step(mono_now());  // rung: step now, the deadline stays
+        continue;
+      }
       const core::MonoTime woke = wait_until(deadline);
       step(woke);
       deadline = next_deadline(deadline);
@@ -50,6 +60,7 @@ class PeriodicLoop {
 
   core::Nanos period_;
   core::LatencyHistogram* histogram_;
+  Doorbell* doorbell_;
   LoopCounters counters_;
 };
 

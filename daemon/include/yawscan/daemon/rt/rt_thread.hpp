@@ -22,8 +22,9 @@ class RtThread {
  public:
   using Step = std::function<void(core::MonoTime now, RtLog& log)>;
 
+  // With `doorbell`, the step also runs as soon as it rings (rt/doorbell.hpp).
   RtThread(std::string name, config::ThreadSpec spec, std::size_t log_capacity,
-           std::size_t prefault_stack_bytes, Step step = {});
+           std::size_t prefault_stack_bytes, Step step = {}, Doorbell* doorbell = nullptr);
   ~RtThread();
   RtThread(const RtThread&) = delete;
   RtThread& operator=(const RtThread&) = delete;
