@@ -11,13 +11,16 @@ CloudPool::CloudPool(std::size_t clouds, std::size_t max_points, std::size_t max
   for (std::size_t i = 0; i < clouds; ++i) {
     auto c = std::make_unique<core::Cloud>();
     c->reserve(max_points, max_lines);
-    local_[local_count_++] = c.get();
+    local_[local_count_.fetch_add(1, std::memory_order_relaxed)] = c.get();
     clouds_.push_back(std::move(c));
   }
 }
 
 core::Cloud* CloudPool::acquire() {
-  if (local_count_ > 0) return local_[--local_count_];
+  if (const std::size_t n = local_count_.load(std::memory_order_relaxed); n > 0) {
+    local_count_.store(n - 1, std::memory_order_relaxed);
+    return local_[n - 1];
+  }
   core::Cloud* c = nullptr;
   return free_.try_pop(c) ? c : nullptr;
 }
@@ -29,7 +32,9 @@ void CloudPool::finish(core::Cloud* cloud) {
 
 void CloudPool::discard(core::Cloud* cloud) {
   cloud->clear();
-  local_[local_count_++] = cloud;
+  const std::size_t n = local_count_.load(std::memory_order_relaxed);
+  local_[n] = cloud;
+  local_count_.store(n + 1, std::memory_order_relaxed);
 }
 
 core::Cloud* CloudPool::next_finished() {

@@ -194,16 +194,19 @@ void ServoLink::poll() {
   }
   lock.unlock();
   std::optional<mb::ServoStatus> before;
+  bool new_fault = false;
   {
     std::lock_guard info(info_mutex_);
     before = last_;
     last_ = *s;
     last_poll_ = mono_now();
+    // Counted with the status it comes from: status() never shows the fault without its count.
+    new_fault = s->fault_code != 0 && (!before || before->fault_code != s->fault_code);
+    if (new_fault) faults_.fetch_add(1);
   }
   // One log line per change of what matters to an operator.
   const mb::ServoStatus& now = *s;
-  if (now.fault_code != 0 && (!before || before->fault_code != now.fault_code)) {
-    faults_.fetch_add(1);
+  if (new_fault) {
     spdlog::error("servo: amplifier fault {} ({}); the drive is off until `yawscanctl drive reset`",
                   now.fault_code, mb::fault_name(now.fault_code));
   } else if (now.fault_code == 0 && before && before->fault_code != 0) {
@@ -255,13 +258,13 @@ nlohmann::json ServoLink::status() const {
       {"polls", polls_.load()},
       {"poll_failures", poll_failures_.load()},
       {"timeouts", timeouts_.load()},
-      {"faults", faults_.load()},
       {"reconnects", reconnects_.load()},
       {"connect_failures", connect_failures_.load()},
       {"commands", commands_.load()},
       {"command_failures", command_failures_.load()},
   };
   std::lock_guard lock(info_mutex_);
+  j["faults"] = faults_.load();  // under the lock that publishes last_ (see poll)
   j["error"] = error_;
   j["enable_requested"] = want_enabled_;
   j["set_point_deg_s"] = want_speed_deg_s_;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <memory>
 #include <vector>
 
@@ -30,14 +31,16 @@ class CloudPool : public core::CloudSink {
 
   std::size_t size() const { return clouds_.size(); }
   RingCounters finished_counters() const { return finished_.counters(); }
-  std::size_t free_approx() const { return free_.size_approx() + local_count_; }
+  std::size_t free_approx() const {  // any thread
+    return free_.size_approx() + local_count_.load(std::memory_order_relaxed);
+  }
 
  private:
   std::vector<std::unique_ptr<core::Cloud>> clouds_;
-  SpscRing<core::Cloud*> free_;           // writer -> assembler
-  SpscRing<core::Cloud*> finished_;       // assembler -> writer
-  std::array<core::Cloud*, 64> local_{};  // discarded on the assembler's side
-  std::size_t local_count_ = 0;
+  SpscRing<core::Cloud*> free_;              // writer -> assembler
+  SpscRing<core::Cloud*> finished_;          // assembler -> writer
+  std::array<core::Cloud*, 64> local_{};     // discarded on the assembler's side
+  std::atomic<std::size_t> local_count_{0};  // written by the assembler only; status reads it
 };
 
 }  // namespace yawscan::daemon
