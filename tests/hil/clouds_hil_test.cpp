@@ -99,8 +99,12 @@ class Clouds : public DaemonFixture {
                            2 * kPatience))
         << status().dump(1) << log();
     const nlohmann::json s = status();
-    EXPECT_EQ(number(s, "/assembler/scans/lines_no_drive"), 0) << s.dump(1);
-    EXPECT_EQ(number(s, "/assembler/scans/lines_no_pose"), 0) << s.dump(1);
+    // Lines that come before the drive's first aligned samples (the LMS may stream first) are
+    // dropped and counted; on a loaded machine (TSan) a few do. Any more is a fault.
+    const double lines = number(s, "/assembler/scans/lines");
+    EXPECT_LE(number(s, "/assembler/scans/lines_no_drive"), 0.01 * lines) << s.dump(1);
+    EXPECT_LE(number(s, "/assembler/scans/lines_no_pose"), 0.01 * lines) << s.dump(1);
+    EXPECT_GT(number(s, "/assembler/scans/lines_used"), 0.98 * lines) << s.dump(1);
     EXPECT_EQ(number(s, "/clouds/failed"), 0) << s.dump(1);
     EXPECT_EQ(number(s, "/recording/lost"), 0) << s.dump(1);
     daemon_->signal(SIGTERM);
