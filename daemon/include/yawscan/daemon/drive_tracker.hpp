@@ -31,7 +31,8 @@ class DriveTracker {
   std::size_t step(core::MonoTime now, SpscRing<DriveSample>* drive, SpscRing<IndexEdge>* index,
                    RtLog& log, SessionTap* tap = nullptr);
   // The unwrapped drive angle (rad) at host time `t`, between the oldest and newest sample kept
-  // (about 0.25 s). Assembler thread only.
+  // (about 1 s: lines that waited, or an assembler delayed by a loaded machine, still find their
+  // angles). Assembler thread only.
   std::optional<double> angle_at(core::MonoTime t) const { return history_.angle_at(t); }
   const core::AngleHistory& history() const { return history_; }
 
@@ -44,7 +45,7 @@ class DriveTracker {
 
   config::ScanDriveConfig config_;
   core::DeviceClock clock_;
-  core::AngleHistory history_{256};
+  core::AngleHistory history_{1024};
   bool have_angle_ = false;
   double last_raw_rad_ = 0.0;
   double unwrapped_rad_ = 0.0;
