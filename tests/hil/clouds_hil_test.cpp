@@ -99,8 +99,8 @@ class Clouds : public DaemonFixture {
                            2 * kPatience))
         << status().dump(1) << log();
     const nlohmann::json s = status();
-    // Lines that come before the drive's first aligned samples (the LMS may stream first) are
-    // dropped and counted; on a loaded machine (TSan) a few do. Any more is a fault.
+    // A line whose drive angles or poses are not known when it is assembled is dropped and
+    // counted; on a loaded machine (TSan, without real-time scheduling) a few are. More is a fault.
     const double lines = number(s, "/assembler/scans/lines");
     EXPECT_LE(number(s, "/assembler/scans/lines_no_drive"), 0.01 * lines) << s.dump(1);
     EXPECT_LE(number(s, "/assembler/scans/lines_no_pose"), 0.01 * lines) << s.dump(1);
