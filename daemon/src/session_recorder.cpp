@@ -8,6 +8,8 @@
 
 #include <unistd.h>
 
+#include <spdlog/spdlog.h>
+
 #include "yawscan/drivers/file_io.hpp"
 
 namespace yawscan::daemon {
@@ -117,7 +119,7 @@ void SessionRecorder::stop() {
   const bool ok = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
   std::fclose(file_);
   if (!ok || std::rename((path_ + ".partial").c_str(), path_.c_str()) != 0) {
-    error_ = drivers::errno_message("cannot finish", path_, errno);
+    spdlog::error("recording: {}", drivers::errno_message("cannot finish", path_, errno));
   }
 }
 

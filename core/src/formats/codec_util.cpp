@@ -99,6 +99,30 @@ std::optional<std::int64_t> parse_seconds(std::string_view s) {
 
 double ns_to_seconds(std::int64_t ns) { return static_cast<double>(ns) / 1e9; }
 
+Expected<void> push_point(Cloud& cloud, const PointFields& f, const std::string& what) {
+  const auto time = seconds_to_ns(f.time_s);
+  const auto line = to_u32(f.line);
+  const auto beam = to_u16(f.beam);
+  if (!time || !line || !beam) {
+    return parse_error(what + ": " +
+                       (!time   ? "time is not a finite number of seconds within 9.2e9"
+                        : !line ? "line is not an integer 0..4294967295"
+                                : "beam is not an integer 0..65535"));
+  }
+  CloudPoint p;
+  p.world = {to_float(f.x), to_float(f.y), to_float(f.z)};
+  p.sensor = {to_float(f.sx), to_float(f.sy), to_float(f.sz)};
+  p.range_m = to_float(f.range);
+  p.theta_rad = to_float(f.theta);
+  p.phi_rad = to_float(f.phi);
+  p.intensity = to_float(f.intensity);
+  p.time = mono_from_ns(*time);
+  p.line = *line;
+  p.beam = *beam;
+  cloud.push(p);
+  return {};
+}
+
 std::optional<std::int64_t> seconds_to_ns(double s) {
   if (!std::isfinite(s) || std::fabs(s) > kMaxSeconds) return std::nullopt;
   return std::llround(s * 1e9);

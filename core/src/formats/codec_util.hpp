@@ -42,6 +42,13 @@ float to_float(double v);                       // out-of-range values become +-
 std::optional<std::uint32_t> to_u32(double v);  // integral and in range, else nullopt
 std::optional<std::uint16_t> to_u16(double v);
 
+// One point as a reader decoded it (SI units, time in CLOCK_MONOTONIC seconds), appended to the
+// cloud after checking time, line and beam; `what` names it in the error ("PLY vertex 12").
+struct PointFields {
+  double x, y, z, sx, sy, sz, range, theta, phi, intensity, time_s, line, beam;
+};
+Expected<void> push_point(Cloud& cloud, const PointFields& f, const std::string& what);
+
 // ---- Scalars in bytes.
 enum class Scalar { kI8, kU8, kI16, kU16, kI32, kU32, kI64, kU64, kF32, kF64 };
 std::size_t scalar_size(Scalar s);

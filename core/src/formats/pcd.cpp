@@ -260,28 +260,11 @@ bool lzf_decompress(std::string_view in, std::string& out) {
   return op == out_len;
 }
 
-Expected<void> push_point(Cloud& cloud, const double* v, std::uint64_t index) {
-  const auto time = seconds_to_ns(v[kTime]);
-  const auto line = to_u32(v[kLine]);
-  const auto beam = to_u16(v[kBeam]);
-  if (!time || !line || !beam) {
-    return parse_error("PCD point " + std::to_string(index) + ": " +
-                       (!time   ? "time is not a finite number of seconds within 9.2e9"
-                        : !line ? "line is not an integer 0..4294967295"
-                                : "beam is not an integer 0..65535"));
-  }
-  CloudPoint p;
-  p.world = {to_float(v[kX]), to_float(v[kY]), to_float(v[kZ])};
-  p.sensor = {to_float(v[kSx]), to_float(v[kSy]), to_float(v[kSz])};
-  p.range_m = to_float(v[kRange]);
-  p.theta_rad = to_float(v[kTheta]);
-  p.phi_rad = to_float(v[kPhi]);
-  p.intensity = to_float(v[kIntensity]);
-  p.time = mono_from_ns(*time);
-  p.line = *line;
-  p.beam = *beam;
-  cloud.push(p);
-  return {};
+Expected<void> push_one(Cloud& cloud, const double* v, std::uint64_t index) {
+  return push_point(cloud,
+                    {v[kX], v[kY], v[kZ], v[kSx], v[kSy], v[kSz], v[kRange], v[kTheta], v[kPhi],
+                     v[kIntensity], v[kTime], v[kLine], v[kBeam]},
+                    "PCD point " + std::to_string(index));
 }
 
 Expected<void> read_binary(const Header& h, std::string_view data, Cloud& cloud) {
@@ -300,7 +283,7 @@ Expected<void> read_binary(const Header& h, std::string_view data, Cloud& cloud)
       if (f.target >= 0) v[static_cast<std::size_t>(f.target)] = load_scalar(p, f.scalar, false);
       p += f.size * f.count;
     }
-    if (auto r = push_point(cloud, v.data(), i); !r) return r;
+    if (auto r = push_one(cloud, v.data(), i); !r) return r;
   }
   return {};
 }
@@ -351,7 +334,7 @@ Expected<void> read_compressed(const Header& h, std::string_view data, Cloud& cl
       v[static_cast<std::size_t>(f.target)] =
           load_scalar(r + column[k] + i * f.size * f.count, f.scalar, false);
     }
-    if (auto ok = push_point(cloud, v.data(), i); !ok) return ok;
+    if (auto ok = push_one(cloud, v.data(), i); !ok) return ok;
   }
   return {};
 }
@@ -385,7 +368,7 @@ Expected<void> read_ascii(const Header& h, std::string_view data, Cloud& cloud) 
         if (c == 0 && f.target >= 0) v[static_cast<std::size_t>(f.target)] = *d;
       }
     }
-    if (auto r = push_point(cloud, v.data(), i); !r) return r;
+    if (auto r = push_one(cloud, v.data(), i); !r) return r;
   }
   return {};
 }

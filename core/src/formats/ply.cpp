@@ -361,27 +361,10 @@ class DataReader {
 };
 
 Expected<void> push_vertex(Cloud& cloud, const double* v, std::uint64_t index) {
-  const auto time = seconds_to_ns(v[kTime]);
-  const auto line = to_u32(v[kLine]);
-  const auto beam = to_u16(v[kBeam]);
-  if (!time || !line || !beam) {
-    return parse_error("PLY vertex " + std::to_string(index) + ": " +
-                       (!time   ? "time is not a finite number of seconds within 9.2e9"
-                        : !line ? "line is not an integer 0..4294967295"
-                                : "beam is not an integer 0..65535"));
-  }
-  CloudPoint p;
-  p.world = {to_float(v[kX]), to_float(v[kY]), to_float(v[kZ])};
-  p.sensor = {to_float(v[kSx]), to_float(v[kSy]), to_float(v[kSz])};
-  p.range_m = to_float(v[kRange]);
-  p.theta_rad = to_float(v[kTheta]);
-  p.phi_rad = to_float(v[kPhi]);
-  p.intensity = to_float(v[kIntensity]);
-  p.time = mono_from_ns(*time);
-  p.line = *line;
-  p.beam = *beam;
-  cloud.push(p);
-  return {};
+  return push_point(cloud,
+                    {v[kX], v[kY], v[kZ], v[kSx], v[kSy], v[kSz], v[kRange], v[kTheta], v[kPhi],
+                     v[kIntensity], v[kTime], v[kLine], v[kBeam]},
+                    "PLY vertex " + std::to_string(index));
 }
 
 Expected<void> push_pose(Cloud& cloud, const double* v, std::uint64_t index) {

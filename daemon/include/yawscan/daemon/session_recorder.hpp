@@ -71,7 +71,6 @@ class SessionRecorder : public SessionTap {
   std::mutex write_mutex_;
   std::string buffer_;
   LmsLine line_;
-  std::string error_;  // set by stop()
   bool closed_ = false;
 };
 
