@@ -16,6 +16,7 @@ memory:
   lock: true               # mlockall(MCL_CURRENT | MCL_FUTURE); a warning where refused
   prefault_stack_kib: 256  # stack touched on each hard-timed thread before it starts
   prefault_heap_mib: 16    # heap touched once at start and kept by malloc
+  thread_stack_kib: 1024   # every thread's stack (locked: all resident)
 
 supervisor:
   check_period_ms: 100     # heartbeat comparison period
@@ -158,16 +159,28 @@ scanner:
 # Finished 3D clouds (docs/config.md "clouds", docs/formats.md).
 clouds:
   pool: 4                   # clouds allocated at start
-  max_points: 262144        # per cloud
+  max_points: 131072        # per cloud (a 0.5 deg yawing scan: 130,320)
   max_lines: 4096           # per cloud
   keep_partial: false       # also hand on the partial scans (start, stop, gaps)
   out_dir: ""               # where scanNNN.* are written; "" = not written
-  formats: [ply]            # ply, ply_ascii, pcd, pcd_ascii, 3dtk, 3dtk_reflectance
+  formats: [ply]            # ply, ply_ascii, pcd, pcd_ascii, 3dtk, 3dtk_reflectance, csv
   keep: 0                   # 0 = keep every scan's files; n = only the newest n
-  stream_ring_capacity: 131072  # points buffered for the stream
 
 # The session recording for `yawscanctl replay` (docs/config.md "recording").
 recording:
   enabled: false
   dir: /var/lib/yawscand/sessions  # one directory per daemon start
   ring_capacity: 16384      # records buffered for the writer
+
+# The live point stream over TCP (docs/config.md "stream", docs/protocols.md "Point stream").
+stream:
+  enabled: true
+  bind: 127.0.0.1           # 0.0.0.0 or :: to serve every interface
+  port: 5417                # 0 = any free port (logged as `stream: HOST:PORT`)
+  max_clients: 32
+  client_queue_blocks: 512  # data messages queued per client; full = its oldest dropped
+  subscribe_timeout_ms: 5000
+  idle_timeout_s: 30        # a client reading nothing this long while data waits is closed
+  status_period_ms: 1000
+  send_buffer_kib: 0        # SO_SNDBUF per client; 0 = the kernel's default
+  ring_capacity: 65536      # points and markers from the assembler (~4.8 s)

@@ -5,5 +5,5 @@ yawscan_library(yawscan_core
           src/cloud.cpp src/pose_buffer.cpp src/angle_history.cpp
           src/move_compensation.cpp src/scan_builder.cpp src/shadow_filter.cpp
           src/formats/codec_util.cpp src/formats/cloud_format.cpp src/formats/ply.cpp
-          src/formats/pcd.cpp src/formats/three_dtk.cpp
+          src/formats/pcd.cpp src/formats/three_dtk.cpp src/formats/csv.cpp
   PUBLIC_DEPS Eigen3::Eigen tl::expected)

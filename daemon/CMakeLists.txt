@@ -7,11 +7,12 @@ yawscan_library(yawscan_daemon
     src/lms_link.cpp src/logging.cpp src/notifier.cpp src/gpio_link.cpp
     src/can_link.cpp src/drive_tracker.cpp src/assembler.cpp src/scanner_setup.cpp
     src/cloud_pool.cpp src/cloud_writer.cpp src/session_format.cpp src/session_recorder.cpp
-    src/session_replay.cpp
+    src/session_replay.cpp src/stream_server.cpp src/stream_fanout.cpp src/rt/event_bell.cpp
     src/servo_link.cpp
+    src/control_commands.cpp src/control_requests.cpp src/counters.cpp
   PUBLIC_DEPS yawscan_core yawscan_drivers yawscan_config readerwriterqueue nlohmann_json::nlohmann_json
               spdlog::spdlog Threads::Threads
-  PRIVATE_DEPS PkgConfig::SYSTEMD)
+  PRIVATE_DEPS PkgConfig::SYSTEMD yaml-cpp)
 target_compile_definitions(yawscan_daemon PRIVATE YAWSCAN_VERSION="${PROJECT_VERSION}")
 
 add_executable(yawscand src/main.cpp)

@@ -7,5 +7,7 @@ yawscan_library(yawscan_drivers
     src/can/frames.cpp src/can/can_bus.cpp src/can/socketcan_bus.cpp src/can/user_can_bus.cpp
     src/modbus/servo_registers.cpp src/modbus/modbus_client.cpp
     src/gpio/gpio_messages.cpp src/gpio/gpiod_chip.cpp src/gpio/user_gpio_chip.cpp
+    src/stream/stream_messages.cpp src/stream/stream_client.cpp
+    src/stream/stream_description.cpp src/stream/stream_meter.cpp src/stream/stream_recorder.cpp
   PUBLIC_DEPS yawscan_core
-  PRIVATE_DEPS PkgConfig::MODBUS PkgConfig::GPIOD)
+  PRIVATE_DEPS PkgConfig::MODBUS PkgConfig::GPIOD nlohmann_json::nlohmann_json)

@@ -3,7 +3,9 @@ add_executable(yawscanctl
   yawscanctl/main.cpp yawscanctl/config_commands.cpp yawscanctl/status_command.cpp
   yawscanctl/lms_commands.cpp yawscanctl/drive_commands.cpp
   yawscanctl/base_commands.cpp yawscanctl/demo_command.cpp yawscanctl/replay_command.cpp
-  yawscanctl/child_process.cpp yawscanctl/daemon_call.cpp yawscanctl/eval_command.cpp)
+  yawscanctl/child_process.cpp yawscanctl/daemon_call.cpp yawscanctl/eval_command.cpp
+  yawscanctl/scan_commands.cpp yawscanctl/stream_common.cpp yawscanctl/record_command.cpp
+  yawscanctl/stream_command.cpp)
 target_link_libraries(yawscanctl PRIVATE yawscan_daemon yawscan_config yawscan_drivers yawscan_eval
   CLI11::CLI11)
 yawscan_target_options(yawscanctl)

@@ -1,6 +1,8 @@
 // Loading, showing and editing configuration files (see loader.hpp).
 #include "yawscan/config/loader.hpp"
 
+#include <arpa/inet.h>
+
 #include <algorithm>
 #include <cctype>
 
@@ -257,6 +259,14 @@ Reason FileMode::operator()(const std::string& s) const {
                      std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '7'; });
   if (!octal) return "'" + s + "' is not an octal file mode such as \"0660\"";
   return std::nullopt;
+}
+
+Reason IpAddress::operator()(const std::string& s) const {
+  in6_addr a6{};
+  in_addr a4{};
+  if (::inet_pton(AF_INET, s.c_str(), &a4) == 1 || ::inet_pton(AF_INET6, s.c_str(), &a6) == 1)
+    return std::nullopt;
+  return "'" + s + "' is not a numeric IP address such as \"127.0.0.1\" or \"::\"";
 }
 
 std::uint32_t parse_file_mode(const std::string& s) {

@@ -147,6 +147,10 @@ void Assembler::step(core::MonoTime now, RtLog& log, core::MonoTime (*clock)()) 
     }
     slot = &pending_[pending_count_];
     if (!in_.lines->try_pop(*slot)) break;
+    if (paused_.load(std::memory_order_relaxed)) {  // scanning stopped: the line is not used
+      bump(stats_.lines_paused);
+      continue;
+    }
     if (out_.tap != nullptr) out_.tap->line(*slot);
     ++pending_count_;
     ++popped;
@@ -236,16 +240,7 @@ void Assembler::process(const LmsLine& line, RtLog& log, core::MonoTime (*clock)
     stats_.full_points.store(b.full_points, std::memory_order_relaxed);
   }
   stats_.drive_deg.store(r.drive_mid_rad * kDeg, std::memory_order_relaxed);
-  if (out_.stream != nullptr) {
-    const auto scan = static_cast<std::uint32_t>(builder_.scan_of(r.drive_mid_rad));
-    std::uint64_t dropped = 0;
-    for (const core::CloudPoint& p : points) {
-      const StreamPoint s{core::to_ns(p.time), p.range_m,   p.theta_rad, p.phi_rad, p.intensity,
-                          p.world.x(),         p.world.y(), p.world.z(), scan,      p.beam};
-      if (!out_.stream->try_push(s)) ++dropped;
-    }
-    if (dropped > 0) bump(stats_.stream_dropped, dropped);
-  }
+  if (out_.stream != nullptr) stream_line(line, r, points);
   if (clock != nullptr) latency_.record(clock() - line.received);
 }
 
@@ -254,6 +249,61 @@ void Assembler::finish(core::MonoTime now, RtLog& log) {
   pending_count_ = 0;
   if (out_.tap != nullptr) out_.tap->step(now);
   if (out_.clouds != nullptr) builder_.flush(*out_.clouds);
+  stream_scan_ = -1;  // the scan in progress is not whole: it gets no scan end on the stream
+}
+
+namespace {
+
+StreamMarker marker_at(const core::StampedPose& pose, std::uint32_t scan) {
+  StreamMarker m;
+  m.time_ns = core::to_ns(pose.time);
+  m.scan = scan;
+  m.qw = static_cast<float>(pose.rotation.w());
+  m.qx = static_cast<float>(pose.rotation.x());
+  m.qy = static_cast<float>(pose.rotation.y());
+  m.qz = static_cast<float>(pose.rotation.z());
+  m.tx = static_cast<float>(pose.translation.x());
+  m.ty = static_cast<float>(pose.translation.y());
+  m.tz = static_cast<float>(pose.translation.z());
+  return m;
+}
+
+}  // namespace
+
+void Assembler::push_marker(StreamItem::Kind kind, const StreamMarker& m) {
+  if (!out_.stream->try_push(StreamItem::of(kind, m))) bump(stats_.stream_dropped);
+}
+
+void Assembler::stream_line(const LmsLine& line, const core::LineResult& r,
+                            std::span<const core::CloudPoint> points) {
+  const std::int64_t scan = builder_.scan_of(r.drive_mid_rad);
+  const auto scan32 = static_cast<std::uint32_t>(scan);
+  if (scan != stream_scan_) {  // the drive crossed into another scan: end the last, start this
+    // The scan the assembler starts in began before it: partial, it gets an end but no start.
+    if (stream_scan_ >= 0) {
+      push_marker(StreamItem::Kind::kScanEnd, stream_end_);
+      push_marker(StreamItem::Kind::kScanStart, marker_at(r.first_pose, scan32));
+    }
+    stream_scan_ = scan;
+    stream_end_ = StreamMarker{};
+  }
+  std::uint64_t dropped = 0;
+  for (const core::CloudPoint& p : points) {
+    const StreamPoint s{core::to_ns(p.time), p.range_m,   p.theta_rad, p.phi_rad, p.intensity,
+                        p.world.x(),         p.world.y(), p.world.z(), p.beam};
+    if (!out_.stream->try_push(StreamItem::of(s))) ++dropped;
+  }
+  if (dropped > 0) bump(stats_.stream_dropped, dropped);
+  StreamMarker end = marker_at(r.mid_pose, scan32);
+  end.time_ns = points.empty() ? end.time_ns : core::to_ns(points.back().time);
+  end.received_ns = core::to_ns(line.received);
+  end.line = static_cast<std::uint32_t>(line.seq);
+  end.points = static_cast<std::uint32_t>(points.size());
+  push_marker(StreamItem::Kind::kLineEnd, end);
+  const std::uint32_t total = stream_end_.points + end.points;
+  stream_end_ = marker_at(r.mid_pose, scan32);
+  stream_end_.points = total;
+  if (out_.stream_bell != nullptr) out_.stream_bell->ring();
 }
 
 nlohmann::json Assembler::status(core::MonoTime now) const {
@@ -304,6 +354,8 @@ nlohmann::json Assembler::status(core::MonoTime now) const {
         {"beams_out_of_range", stats_.beams_out_of_range.load()},
         {"beams_shadowed", stats_.beams_shadowed.load()},
         {"stream_dropped", stats_.stream_dropped.load()},
+        {"paused", paused_.load()},
+        {"lines_paused", stats_.lines_paused.load()},
         {"scans", stats_.scans.load()},
         {"partial_scans", stats_.partial_scans.load()},
         {"no_cloud_points", stats_.no_cloud_points.load()},

@@ -42,9 +42,11 @@ core::Expected<std::vector<std::string>> write_cloud_files(
   return paths;
 }
 
-CloudWriter::CloudWriter(const config::CloudsConfig& config, CloudPool& pool,
-                         SpscRing<StreamPoint>* stream)
-    : config_(config), formats_(cloud_formats(config)), pool_(pool), stream_(stream) {}
+CloudWriter::CloudWriter(const config::CloudsConfig& config, CloudPool& pool)
+    : config_(config), formats_(cloud_formats(config)), pool_(pool) {
+  latest_.reserve(static_cast<std::size_t>(config.max_points),
+                  static_cast<std::size_t>(config.max_lines));
+}
 
 CloudWriter::~CloudWriter() { stop(); }
 
@@ -62,10 +64,6 @@ void CloudWriter::run() {
   while (running_.load(std::memory_order_acquire)) {
     core::Cloud* cloud = pool_.wait_finished(std::chrono::milliseconds(20));
     if (cloud != nullptr) write(cloud);
-    StreamPoint p;
-    std::uint64_t n = 0;
-    while (stream_ != nullptr && stream_->try_pop(p)) ++n;
-    if (n > 0) streamed_.fetch_add(n, std::memory_order_relaxed);
   }
 }
 
@@ -100,7 +98,26 @@ void CloudWriter::write(core::Cloud* cloud) {
       last_error_ = paths.error().message;
     }
   }
+  {
+    // Copy-assigning vectors within their capacity reuses the storage: no allocation.
+    std::lock_guard latest_lock(latest_mutex_);
+    latest_ = *cloud;
+    has_latest_ = true;
+  }
   pool_.release(cloud);
+}
+
+core::Expected<CloudWriter::Saved> CloudWriter::save_latest(
+    const std::string& dir, const std::vector<core::formats::CloudFormat>& formats) {
+  std::lock_guard lock(latest_mutex_);
+  if (!has_latest_) {
+    return core::make_error(core::ErrorCode::kNotFound,
+                            "no 3D scan has finished since the pipeline started (one takes a "
+                            "drive turn: scanner.pattern, the servo's speed); try again later");
+  }
+  auto files = write_cloud_files(latest_, formats, dir);
+  if (!files) return tl::unexpected(files.error());
+  return Saved{std::move(*files), latest_.index, latest_.size()};
 }
 
 nlohmann::json CloudWriter::status() const {
@@ -116,8 +133,7 @@ nlohmann::json CloudWriter::status() const {
       {"removed", removed_.load()},
       {"last_files", last_files_},
       {"last_write_s", last_write_s_.load()},
-      {"last_error", last_error_.empty() ? nlohmann::json(nullptr) : nlohmann::json(last_error_)},
-      {"stream_points_drained", streamed_.load()}};
+      {"last_error", last_error_.empty() ? nlohmann::json(nullptr) : nlohmann::json(last_error_)}};
 }
 
 }  // namespace yawscan::daemon

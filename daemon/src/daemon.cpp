@@ -3,6 +3,7 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/eventfd.h>
 #include <sys/signalfd.h>
 #include <unistd.h>
 
@@ -16,6 +17,7 @@
 
 #include "yawscan/config/loader.hpp"
 #include "yawscan/daemon/control_protocol.hpp"
+#include "yawscan/daemon/control_requests.hpp"
 #include "yawscan/daemon/logging.hpp"
 #include "yawscan/daemon/rt/clock.hpp"
 #include "yawscan/daemon/scanner_setup.hpp"
@@ -72,6 +74,7 @@ std::string pipeline_fingerprint(const config::YawscanConfig& c) {
 std::string daemon_fingerprint(const config::YawscanConfig& c) {
   config::YawscanConfig only;
   only.daemon = c.daemon;
+  only.stream = c.stream;
   return config::to_yaml(only);
 }
 
@@ -99,6 +102,7 @@ Daemon::Daemon(std::string config_path, config::YawscanConfig config)
 
 Daemon::~Daemon() {
   if (signal_fd_ >= 0) ::close(signal_fd_);
+  if (wake_fd_ >= 0) ::close(wake_fd_);
 }
 
 bool Daemon::start() {
@@ -109,6 +113,17 @@ bool Daemon::start() {
                  memory_.lock_error);
   }
   drain_.start();
+  if (config_.stream.enabled) {
+    auto server = StreamServer::open(config_.stream, stream_description(config_));
+    if (server) {
+      streamer_ = std::move(*server);
+      streamer_->start();
+      spdlog::info("stream: {}", streamer_->endpoint().to_string());
+    } else {  // the robot still scans: the stream is an output among others
+      stream_error_ = server.error().message;
+      spdlog::error("stream: {}; running on without the point stream", stream_error_);
+    }
+  }
   start_pipeline();
 
   ControlServer::Options opts{config_.daemon.control_socket,
@@ -142,10 +157,16 @@ void Daemon::Devices::finish() {
 }
 
 void Daemon::start_pipeline() {
+  // `scan stop|start` wait until the new devices are in: they start as last asked for.
+  std::lock_guard scan_lock(scan_mutex_);
+  const bool paused = scan_paused_.load();
   std::vector<std::unique_ptr<RtThread>> threads;
   std::size_t refused = 0, started = 0;
   std::string sched_error, affinity_error;
-  const auto stack = static_cast<std::size_t>(config_.memory.prefault_stack_kib) * 1024;
+  // What a hard-timed thread touches of its stack: never past it (64 KiB left for the rest).
+  const auto stack = static_cast<std::size_t>(std::min(config_.memory.prefault_stack_kib,
+                                                       config_.memory.thread_stack_kib - 64)) *
+                     1024;
   Devices d;
   d.lines_ready = std::make_unique<Doorbell>();
   if (config_.lms.enabled) {
@@ -158,16 +179,14 @@ void Daemon::start_pipeline() {
   if (config_.gpio.enabled) d.gpio = std::make_unique<GpioLink>(config_.gpio);
   if (config_.servo.enabled) {
     config::ServoConfig servo = config_.servo;
-    servo.speed_deg_s = scanning_speed_deg_s(config_);
+    servo.speed_deg_s = paused ? 0.0 : scanning_speed_deg_s(config_);
     d.servo = std::make_unique<ServoLink>(servo);
   }
   const config::CloudsConfig& cc = config_.clouds;
   d.clouds = std::make_unique<CloudPool>(static_cast<std::size_t>(cc.pool),
                                          static_cast<std::size_t>(cc.max_points),
                                          static_cast<std::size_t>(cc.max_lines));
-  d.stream =
-      std::make_unique<SpscRing<StreamPoint>>(static_cast<std::size_t>(cc.stream_ring_capacity));
-  d.writer = std::make_unique<CloudWriter>(cc, *d.clouds, d.stream.get());
+  d.writer = std::make_unique<CloudWriter>(cc, *d.clouds);
   if (config_.recording.enabled) {
     auto recorder =
         SessionRecorder::open(config_.recording, session_name(), config::to_yaml(config_));
@@ -180,7 +199,9 @@ void Daemon::start_pipeline() {
   }
   d.assembler = std::make_unique<Assembler>(
       config_, inputs_of(d.lms.get(), d.can.get(), d.gpio.get()),
-      AssemblerOutputs{d.clouds.get(), d.stream.get(), d.recorder.get()});
+      AssemblerOutputs{d.clouds.get(), streamer_ ? &streamer_->ring() : nullptr,
+                       streamer_ ? &streamer_->bell() : nullptr, d.recorder.get()});
+  d.assembler->set_paused(paused);
   d.writer->start();
   if (d.recorder) d.recorder->start();
   for (const auto& [name, spec] : thread_list(config_.threads)) {
@@ -274,7 +295,6 @@ bool Daemon::stop_pipeline(std::chrono::milliseconds timeout, std::atomic<const 
     (void)d.assembler.release();
     (void)d.lines_ready.release();
     (void)d.clouds.release();
-    (void)d.stream.release();
     (void)d.recorder.release();
     (void)d.writer.release();
     return all;
@@ -284,9 +304,9 @@ bool Daemon::stop_pipeline(std::chrono::milliseconds timeout, std::atomic<const 
   return all;
 }
 
-void Daemon::reload() {
+nlohmann::json Daemon::reload(const char* cause) {
   notifier_.reloading();
-  spdlog::info("SIGHUP: reloading {}", config_path_);
+  spdlog::info("{}: reloading {}", cause, config_path_);
   auto loaded = config::load_config_file(config_path_);
   const core::MonoTime now = mono_now();
   if (!loaded) {
@@ -295,40 +315,67 @@ void Daemon::reload() {
     std::lock_guard lock(state_mutex_);
     reload_ = ReloadInfo{false, config::to_string(loaded.error()), now};
     notifier_.ready("running; last reload refused (invalid configuration)");
-    return;
+    return config_refusal("reload of " + config_path_, loaded.error());
   }
-  const bool restart = pipeline_fingerprint(*loaded) != pipeline_fingerprint(config_);
-  if (daemon_fingerprint(*loaded) != daemon_fingerprint(config_)) {
-    spdlog::warn("reload: changes in the daemon section take effect at the next start");
+  const Applied a = apply_config(std::move(*loaded), nullptr, "reload");
+  nlohmann::json reply = {{"ok", true},
+                          {"file", config_path_},
+                          {"generation", a.generation},
+                          {"restarted", a.restarted}};
+  if (a.next_start) {
+    reply["warning"] =
+        "the daemon and stream sections changed in the file: they take effect at the next start";
   }
-  set_log_level(loaded->log.level);
-  if (restart) {
-    spdlog::info("reload: thread configuration changed, restarting the pipeline");
+  return reply;
+}
+
+Daemon::Applied Daemon::apply_config(config::YawscanConfig next,
+                                     const std::vector<std::string>* assignments,
+                                     const std::string& what) {
+  Applied a;
+  a.restarted = pipeline_fingerprint(next) != pipeline_fingerprint(config_);
+  a.next_start = daemon_fingerprint(next) != daemon_fingerprint(config_);
+  if (a.next_start) {
+    spdlog::warn("{}: changes in the daemon and stream sections take effect at the next start",
+                 what);
+  }
+  set_log_level(next.log.level);
+  if (a.restarted) {
+    spdlog::info("{}: pipeline configuration changed, restarting the pipeline", what);
     stop_pipeline(std::chrono::milliseconds(config_.daemon.stop_timeout_ms));
   }
   {
     std::lock_guard lock(state_mutex_);
     const config::DaemonConfig kept = config_.daemon;
-    config_ = std::move(*loaded);
+    const config::StreamConfig kept_stream = config_.stream;
+    config_ = std::move(next);
     config_.daemon = kept;
+    config_.stream = kept_stream;
     monitor_ = HeartbeatMonitor(std::chrono::milliseconds(config_.supervisor.stall_timeout_ms));
   }
-  if (restart) {
+  if (a.restarted) {
     MemorySetupResult memory = setup_memory(config_.memory);
     {
       std::lock_guard lock(state_mutex_);
       memory_ = std::move(memory);
     }
     start_pipeline();
+    if (streamer_) streamer_->set_description(stream_description(config_));
   }
   {
-    // Only now is the reload complete: status never shows the new generation half applied.
+    // Only now is the change complete: status never shows the new generation half applied.
     std::lock_guard lock(state_mutex_);
-    ++generation_;
-    reload_ = ReloadInfo{true, "", now};
+    a.generation = ++generation_;
+    if (assignments == nullptr) {
+      reload_ = ReloadInfo{true, "", mono_now()};
+      unsaved_.clear();
+    } else {
+      for (const std::string& key : *assignments) unsaved_.push_back(key);
+    }
   }
-  spdlog::info("reload: configuration generation {} in force", generation_);
+  spdlog::info("{}: configuration generation {} in force", what, a.generation);
   notifier_.ready("running");
+  return a;
 }
 
 void Daemon::supervise(core::MonoTime now) {
@@ -373,8 +420,9 @@ int Daemon::run() {
   // Blocked before any thread exists, so only the signalfd below ever sees them.
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   signal_fd_ = ::signalfd(-1, &signals, SFD_CLOEXEC);
-  if (signal_fd_ < 0) {
-    spdlog::critical("signalfd: {}", std::strerror(errno));
+  wake_fd_ = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+  if (signal_fd_ < 0 || wake_fd_ < 0) {
+    spdlog::critical("{}: {}", signal_fd_ < 0 ? "signalfd" : "eventfd", std::strerror(errno));
     return 1;
   }
   if (!start()) {
@@ -393,13 +441,13 @@ int Daemon::run() {
   }
   bool stopping = false;
   while (!stopping) {
-    pollfd p{signal_fd_, POLLIN, 0};
-    const int rc = ::poll(&p, 1, static_cast<int>(std::max<long>(tick.count(), 1)));
-    if (rc > 0) {
+    pollfd p[2] = {{signal_fd_, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
+    const int rc = ::poll(p, 2, static_cast<int>(std::max<long>(tick.count(), 1)));
+    if (rc > 0 && (p[0].revents & POLLIN) != 0) {
       signalfd_siginfo info{};
       if (::read(signal_fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
         if (info.ssi_signo == SIGHUP) {
-          reload();
+          reload("SIGHUP");
           tick = std::min(tick, std::chrono::milliseconds(config_.supervisor.check_period_ms));
         } else {
           spdlog::info("{}: stopping", info.ssi_signo == SIGTERM ? "SIGTERM" : "SIGINT");
@@ -407,8 +455,15 @@ int Daemon::run() {
         }
       }
     }
+    if (!stopping && rc > 0 && (p[1].revents & POLLIN) != 0) {
+      std::uint64_t n = 0;
+      [[maybe_unused]] const ssize_t r = ::read(wake_fd_, &n, sizeof n);
+      run_config_changes();  // `config set`, `config reload`, `scan pattern`
+      tick = std::min(tick, std::chrono::milliseconds(config_.supervisor.check_period_ms));
+    }
     supervise(mono_now());
   }
+  close_config_changes();  // a control request still waiting is told the daemon stops
 
   // A shutdown that hangs anyway (a driver call that does not return) must not keep the process:
   // after twice the stop timeout (at least 2 s) it names the stage on stderr and exits 1.
@@ -433,6 +488,8 @@ int Daemon::run() {
   stage = "pipeline";
   const bool clean =
       stop_pipeline(std::chrono::milliseconds(config_.daemon.stop_timeout_ms), &stage);
+  stage = "point stream";
+  if (streamer_) streamer_->stop();
   stage = "log drain";
   drain_.stop();
   control_.reset();
@@ -448,10 +505,16 @@ int Daemon::run() {
 }
 
 nlohmann::json Daemon::handle(const nlohmann::json& request) {
+  static const char* const kCommands[] = {"status", "version", "reload", "drive",   "base",
+                                          "scan",   "save",    "config", "counters"};
   const std::string cmd = request.at("cmd").get<std::string>();
   if (cmd == "status") return status_json();
-  if (cmd == "version")
-    return {{"ok", true}, {"version", version()}, {"protocol", kControlProtocolVersion}};
+  if (cmd == "version") {
+    return {{"ok", true},
+            {"version", version()},
+            {"protocol", kControlProtocolVersion},
+            {"commands", kCommands}};
+  }
   if (cmd == "reload") {
     ::kill(::getpid(), SIGHUP);  // the main loop reloads, exactly as for a SIGHUP
     return {{"ok", true}, {"reload", "requested"}};
@@ -462,8 +525,13 @@ nlohmann::json Daemon::handle(const nlohmann::json& request) {
     if (!devices_.can) return control_error("the CAN bus is disabled (can.enabled: false)");
     return devices_.can->handle(request);
   }
-  return control_error("unknown command '" + cmd +
-                       "' (known: status, version, reload, drive, base)");
+  if (cmd == "scan") return scan_command(request);
+  if (cmd == "save") return save_command(request);
+  if (cmd == "config") return config_command(request);
+  if (cmd == "counters") return counters_command(request);
+  std::string known;
+  for (const char* c : kCommands) known += (known.empty() ? "" : ", ") + std::string(c);
+  return control_error("unknown command '" + cmd + "' (known: " + known + ")");
 }
 
 nlohmann::json Daemon::drive_command(const nlohmann::json& request) {
@@ -534,7 +602,13 @@ nlohmann::json Daemon::status_json() {
   }
   if (devices_.servo) devices["servo"] = devices_.servo->status();
   nlohmann::json assembler = devices_.assembler ? devices_.assembler->status(now) : nullptr;
-  if (devices_.stream) rings.push_back(ring_json("assembler.stream", devices_.stream->counters()));
+  nlohmann::json stream = nullptr;
+  if (streamer_) {
+    rings.push_back(ring_json("assembler.stream", streamer_->ring().counters()));
+    stream = streamer_->status();
+  } else if (!stream_error_.empty()) {
+    stream = {{"error", stream_error_}};
+  }
   if (devices_.clouds) {
     rings.push_back(ring_json("assembler.clouds", devices_.clouds->finished_counters()));
   }
@@ -552,6 +626,7 @@ nlohmann::json Daemon::status_json() {
       {"config",
        {{"file", config_path_},
         {"generation", generation_},
+        {"unsaved", unsaved_},
         {"last_reload",
          {{"ok", reload_.ok},
           {"error", reload_.error},
@@ -568,6 +643,7 @@ nlohmann::json Daemon::status_json() {
       {"assembler", assembler},
       {"clouds", clouds},
       {"recording", recording},
+      {"stream", stream},
       {"rings", rings},
       {"log", {{"dropped", log_dropped}}},
   };

@@ -1,12 +1,15 @@
 // Session replay (see header).
 #include "yawscan/daemon/session_replay.hpp"
 
+#include <algorithm>
 #include <filesystem>
+#include <thread>
 
 #include "yawscan/config/loader.hpp"
 #include "yawscan/daemon/assembler.hpp"
 #include "yawscan/daemon/cloud_writer.hpp"
 #include "yawscan/daemon/session_format.hpp"
+#include "yawscan/daemon/stream_server.hpp"
 #include "yawscan/drivers/clock.hpp"
 #include "yawscan/drivers/file_io.hpp"
 
@@ -30,6 +33,117 @@ struct ReplayRings {
   SpscRing<GyroSample> gyro;
   SpscRing<InclineSample> incline;
 };
+
+// One pass over the session's records into a fresh assembler (and the stream, if any).
+core::Expected<void> replay_once(SessionReader& reader, const config::YawscanConfig& config,
+                                 const ReplayOptions& options, StreamServer* server,
+                                 const std::string& file, ReplayResult& result,
+                                 core::MonoTime& first, core::MonoTime& last) {
+  ReplayRings rings(config);
+  CloudPool pool(static_cast<std::size_t>(config.clouds.pool),
+                 static_cast<std::size_t>(config.clouds.max_points),
+                 static_cast<std::size_t>(config.clouds.max_lines));
+  CloudWriter writer(config.clouds, pool);
+  AssemblerInputs in{&rings.lines, &rings.drive,   &rings.index, &rings.wheels,
+                     &rings.gyro,  &rings.incline, nullptr};
+  SpscRing<StreamItem>* stream = server != nullptr ? &server->ring() : nullptr;
+  Assembler assembler(
+      config, in,
+      AssemblerOutputs{&pool, stream, server != nullptr ? &server->bell() : nullptr});
+  RtLog log(4096);
+  core::MonoTime session_start{};
+  const core::MonoTime pass_start = drivers::mono_now();
+  SessionRecord record;
+  for (;;) {
+    auto more = reader.next(record);
+    if (!more) return core::make_error(more.error().code, file + ": " + more.error().message);
+    if (!*more) break;
+    ++result.records;
+    bool pushed = true;
+    std::visit(
+        [&](const auto& r) {
+          using T = std::decay_t<decltype(r)>;
+          if constexpr (std::is_same_v<T, DriveSample>) pushed = rings.drive.try_push(r);
+          if constexpr (std::is_same_v<T, IndexEdge>) pushed = rings.index.try_push(r);
+          if constexpr (std::is_same_v<T, WheelSample>) pushed = rings.wheels.try_push(r);
+          if constexpr (std::is_same_v<T, GyroSample>) pushed = rings.gyro.try_push(r);
+          if constexpr (std::is_same_v<T, InclineSample>) pushed = rings.incline.try_push(r);
+          if constexpr (std::is_same_v<T, LmsLine>) {
+            pushed = rings.lines.try_push(r);
+            ++result.lines;
+          }
+          if constexpr (std::is_same_v<T, StepMark>) {
+            if (result.steps++ == 0) first = r.now;
+            if (session_start == core::MonoTime{}) session_start = r.now;
+            last = r.now;
+            if (options.speed > 0) {  // paced: the session's time, scaled
+              drivers::sleep_until(pass_start + std::chrono::duration_cast<core::Nanos>(
+                                                    (r.now - session_start) / options.speed));
+            }
+            // Backpressure instead of drops: the stream server empties the ring.
+            while (stream != nullptr && stream->size_approx() > stream->capacity() / 2) {
+              std::this_thread::sleep_for(std::chrono::microseconds(200));
+            }
+            assembler.step(r.now, log, nullptr);
+            writer.drain();
+            LogRecord discard;
+            while (log.ring().try_pop(discard)) {
+            }
+          }
+          if constexpr (std::is_same_v<T, LostMark>) result.lost += r.records;
+        },
+        record);
+    if (!pushed) {
+      return core::make_error(core::ErrorCode::kParse,
+                              file + ": more inputs in one step than the daemon's rings hold");
+    }
+  }
+  assembler.finish(last, log);
+  writer.drain();
+  const nlohmann::json s = assembler.status(last);
+  result.points += s["scans"]["points"].get<std::uint64_t>();
+  result.scans += s["scans"]["scans"].get<std::uint64_t>();
+  const nlohmann::json w = writer.status();
+  if (w["failed"].get<std::uint64_t>() > 0) {
+    return core::make_error(core::ErrorCode::kIo, w["last_error"].get<std::string>());
+  }
+  return {};
+}
+
+// The stream server a replay serves on (options.serve), started, with its clients there.
+core::Expected<std::unique_ptr<StreamServer>> serve_stream(const config::YawscanConfig& config,
+                                                           const ReplayOptions& options) {
+  if (options.serve.empty()) return std::unique_ptr<StreamServer>{};
+  const std::size_t colon = options.serve.rfind(':');
+  config::StreamConfig sc = config.stream;
+  std::string host = colon == std::string::npos ? "" : options.serve.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[') host = host.substr(1, host.size() - 2);
+  sc.bind = host.empty() ? "127.0.0.1" : host;
+  try {
+    sc.port = std::stoi(options.serve.substr(colon == std::string::npos ? 0 : colon + 1));
+  } catch (const std::exception&) {
+    sc.port = -1;
+  }
+  if (sc.port < 0 || sc.port > 65535 || config::IpAddress{}(sc.bind)) {
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            "'" + options.serve + "' is not HOST:PORT with a numeric address");
+  }
+  auto server = StreamServer::open(sc, stream_description(config));
+  if (!server) return tl::unexpected(server.error());
+  (*server)->start();
+  if (options.on_listening) options.on_listening((*server)->endpoint().to_string());
+  const core::MonoTime until = drivers::mono_now() + options.wait_timeout;
+  while ((*server)->subscribed_clients() < static_cast<std::uint32_t>(options.wait_clients)) {
+    if (drivers::mono_now() > until) {
+      return core::make_error(core::ErrorCode::kTimeout,
+                              std::to_string(options.wait_clients) +
+                                  " stream clients did not subscribe within " +
+                                  std::to_string(options.wait_timeout.count()) + " s");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return server;
+}
 
 }  // namespace
 
@@ -65,69 +179,35 @@ core::Expected<ReplayResult> replay_session(const std::string& path, const Repla
   }
   ReplayResult result;
   result.out_dir = config.clouds.out_dir;
-  if (config.clouds.out_dir.empty()) {
+  if (config.clouds.out_dir.empty() && options.serve.empty()) {
     return core::make_error(core::ErrorCode::kInvalidArgument,
                             "the recording wrote no clouds (clouds.out_dir was empty): give --out");
   }
-  ReplayRings rings(config);
-  CloudPool pool(static_cast<std::size_t>(config.clouds.pool),
-                 static_cast<std::size_t>(config.clouds.max_points),
-                 static_cast<std::size_t>(config.clouds.max_lines));
-  CloudWriter writer(config.clouds, pool, nullptr);
-  AssemblerInputs in{&rings.lines, &rings.drive,   &rings.index, &rings.wheels,
-                     &rings.gyro,  &rings.incline, nullptr};
-  Assembler assembler(config, in, AssemblerOutputs{&pool, nullptr, nullptr});
-  RtLog log(4096);
+  auto server = serve_stream(config, options);
+  if (!server) return tl::unexpected(server.error());
   const core::MonoTime t0 = drivers::mono_now();
   core::MonoTime first{}, last{};
-  SessionRecord record;
-  for (;;) {
-    auto more = reader->next(record);
-    if (!more) return core::make_error(more.error().code, file + ": " + more.error().message);
-    if (!*more) break;
-    ++result.records;
-    bool pushed = true;
-    std::visit(
-        [&](const auto& r) {
-          using T = std::decay_t<decltype(r)>;
-          if constexpr (std::is_same_v<T, DriveSample>) pushed = rings.drive.try_push(r);
-          if constexpr (std::is_same_v<T, IndexEdge>) pushed = rings.index.try_push(r);
-          if constexpr (std::is_same_v<T, WheelSample>) pushed = rings.wheels.try_push(r);
-          if constexpr (std::is_same_v<T, GyroSample>) pushed = rings.gyro.try_push(r);
-          if constexpr (std::is_same_v<T, InclineSample>) pushed = rings.incline.try_push(r);
-          if constexpr (std::is_same_v<T, LmsLine>) {
-            pushed = rings.lines.try_push(r);
-            ++result.lines;
-          }
-          if constexpr (std::is_same_v<T, StepMark>) {
-            if (result.steps++ == 0) first = r.now;
-            last = r.now;
-            assembler.step(r.now, log, nullptr);
-            writer.drain();
-            LogRecord discard;
-            while (log.ring().try_pop(discard)) {
-            }
-          }
-          if constexpr (std::is_same_v<T, LostMark>) result.lost += r.records;
-        },
-        record);
-    if (!pushed) {
-      return core::make_error(core::ErrorCode::kParse,
-                              file + ": more inputs in one step than the daemon's rings hold");
+  for (int round = 0; round < std::max(options.repeat, 1); ++round) {
+    auto again = SessionReader::open(*bytes);
+    if (!again) return core::make_error(again.error().code, file + ": " + again.error().message);
+    auto done = replay_once(*again, config, options, server->get(), file, result, first, last);
+    if (!done) return tl::unexpected(done.error());
+  }
+  if (*server) {  // the clients get what is queued for them (up to 10 s), then a last word
+    const core::MonoTime until = drivers::mono_now() + std::chrono::seconds(10);
+    while (!(*server)->drained() && drivers::mono_now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
+    (*server)->stop();
+    const nlohmann::json st = (*server)->status();
+    result.stream = st["address"].get<std::string>();
+    result.streamed_points = st["points_in"].get<std::uint64_t>();
+    result.stream_dropped_blocks = st["dropped_blocks"].get<std::uint64_t>();
   }
-  assembler.finish(last, log);
-  writer.drain();
-  const nlohmann::json s = assembler.status(last);
-  result.points = s["scans"]["points"].get<std::uint64_t>();
-  result.scans = s["scans"]["scans"].get<std::uint64_t>();
-  const nlohmann::json w = writer.status();
-  if (w["failed"].get<std::uint64_t>() > 0) {
-    return core::make_error(core::ErrorCode::kIo, w["last_error"].get<std::string>());
-  }
-  result.session_s = core::to_seconds(last - first);
+  result.session_s = std::max(options.repeat, 1) * core::to_seconds(last - first);
   result.replay_s = core::to_seconds(drivers::mono_now() - t0);
-  for (const auto& entry : std::filesystem::directory_iterator(result.out_dir)) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(result.out_dir, ec)) {
     if (entry.path().filename().string().rfind("scan", 0) == 0) {
       result.files.push_back(entry.path().string());
     }

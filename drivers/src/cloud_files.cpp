@@ -5,6 +5,7 @@
 #include <cctype>
 #include <filesystem>
 
+#include "yawscan/core/formats/csv.hpp"
 #include "yawscan/core/formats/pcd.hpp"
 #include "yawscan/core/formats/ply.hpp"
 #include "yawscan/core/formats/three_dtk.hpp"
@@ -44,14 +45,16 @@ std::uint64_t scan_number(const std::string& stem) {
 core::Expected<core::Cloud> read_cloud(const std::string& path) {
   const fs::path p(path);
   const std::string ext = lower(p.extension().string());
-  if (ext != ".ply" && ext != ".pcd" && ext != ".3d") {
-    return core::make_error(ErrorCode::kInvalidArgument,
-                            path + ": unknown cloud file extension (expected .ply, .pcd or .3d)");
+  if (ext != ".ply" && ext != ".pcd" && ext != ".csv" && ext != ".3d") {
+    return core::make_error(
+        ErrorCode::kInvalidArgument,
+        path + ": unknown cloud file extension (expected .ply, .pcd, .csv or .3d)");
   }
   auto bytes = read_file(path);
   if (!bytes) return tl::unexpected(bytes.error());
   if (ext == ".ply") return with_path(core::formats::decode_ply(*bytes), path);
   if (ext == ".pcd") return with_path(core::formats::decode_pcd(*bytes), path);
+  if (ext == ".csv") return with_path(core::formats::decode_csv(*bytes), path);
 
   fs::path pose_path = p;
   pose_path.replace_extension(".pose");

@@ -26,3 +26,7 @@ yawscan_target_options(assembly_bench)
 add_executable(eval_bench eval_bench.cpp)
 target_link_libraries(eval_bench PRIVATE yawscan_eval yawscan_sim benchmark::benchmark)
 yawscan_target_options(eval_bench)
+
+add_executable(stream_bench stream_bench.cpp)
+target_link_libraries(stream_bench PRIVATE yawscan_drivers benchmark::benchmark)
+yawscan_target_options(stream_bench)

@@ -1,6 +1,7 @@
-// libFuzzer target: every cloud reader on arbitrary bytes; the first byte picks PLY, PCD, a
-// 3DTK scan (fixed pose) or a 3DTK pose + scan (split at the first NUL). Readers refuse with a
-// message or return a consistent cloud, which then encodes and reads back in every format.
+// libFuzzer target: every cloud reader on arbitrary bytes; the first byte picks CSV (4), else
+// (modulo 4, as the seeds were made) PLY, PCD, a 3DTK scan (fixed pose) or a 3DTK pose + scan
+// (split at the first NUL). Readers refuse with a message or return a consistent cloud, which
+// then encodes and reads back in every format.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include <string_view>
 
 #include "yawscan/core/formats/cloud_format.hpp"
+#include "yawscan/core/formats/csv.hpp"
 #include "yawscan/core/formats/pcd.hpp"
 #include "yawscan/core/formats/ply.hpp"
 #include "yawscan/core/formats/three_dtk.hpp"
@@ -36,6 +38,17 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
          (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
+// Text keeps a NaN's sign but not its payload.
+bool same_values(const std::vector<float>& a, const std::vector<float>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::isnan(a[i]) ? !std::isnan(b[i]) || std::signbit(a[i]) != std::signbit(b[i])
+                         : std::memcmp(&a[i], &b[i], sizeof(float)) != 0)
+      return false;
+  }
+  return true;
+}
+
 // What a reader accepted, every writer must write so that its reader takes it back.
 void check_round_trips(const Cloud& c) {
   // 3DTK stores the origin in cm: a translation near the double limit does not survive it.
@@ -58,6 +71,9 @@ void check_round_trips(const Cloud& c) {
         if (!tdtk_ok) continue;
         back = decode_3dtk(files.at(0).bytes, files.at(1).bytes);
         break;
+      case CloudFormat::kCsv:
+        back = decode_csv(files.at(0).bytes);
+        break;
     }
     check(back.has_value());
     check(back->size() == c.size());
@@ -66,6 +82,12 @@ void check_round_trips(const Cloud& c) {
       check(same_bits(back->x, c.x) && same_bits(back->sz, c.sz) &&
             same_bits(back->intensity, c.intensity) && same_bits(back->line, c.line) &&
             same_bits(back->beam, c.beam) && back->track.size() == c.track.size() &&
+            back->index == c.index && back->dropped == c.dropped);
+    }
+    if (format == CloudFormat::kCsv) {
+      check(same_values(back->x, c.x) && same_values(back->sz, c.sz) &&
+            same_values(back->phi_rad, c.phi_rad) && same_bits(back->time_ns, c.time_ns) &&
+            same_bits(back->line, c.line) && same_bits(back->beam, c.beam) &&
             back->index == c.index && back->dropped == c.dropped);
     }
   }
@@ -77,7 +99,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size == 0) return 0;
   const std::string_view bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
   Expected<Cloud> cloud;
-  switch (data[0] % 4) {
+  switch (data[0] == 4 ? 4 : data[0] % 4) {
     case 0:
       cloud = decode_ply(bytes);
       break;
@@ -86,6 +108,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       break;
     case 2:
       cloud = decode_3dtk(bytes, "0 0 0\n0 0 0\n");
+      break;
+    case 4:
+      cloud = decode_csv(bytes);
       break;
     default: {
       const std::size_t nul = bytes.find('\0');

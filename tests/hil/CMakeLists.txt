@@ -37,3 +37,16 @@ yawscan_test(clouds_hil_tests
   SOURCES process.cpp clouds_hil_test.cpp
   LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
 add_dependencies(clouds_hil_tests yawscand yawscanctl yawscan-sim)
+
+# The control commands (scan, save, config, counters) on a daemon fed by yawscan-sim.
+yawscan_test(control_hil_tests
+  SOURCES process.cpp control_commands_test.cpp
+  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
+add_dependencies(control_hil_tests yawscand yawscanctl yawscan-sim)
+
+# The live point stream: record clients, a comparing client and a stalled one on a daemon fed by
+# yawscan-sim.
+yawscan_test(stream_hil_tests
+  SOURCES process.cpp stream_hil_test.cpp
+  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
+add_dependencies(stream_hil_tests yawscand yawscanctl yawscan-sim)

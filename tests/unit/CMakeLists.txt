@@ -13,6 +13,8 @@ if(NOT YAWSCAN_CORE_ONLY)
             drivers/servo_registers_test.cpp
             drivers/gpio_messages_test.cpp drivers/gpio_chip_test.cpp
             drivers/can_frames_test.cpp drivers/cloud_files_test.cpp
+            drivers/stream_messages_test.cpp drivers/stream_client_test.cpp
+            drivers/stream_meter_test.cpp drivers/stream_recorder_test.cpp
     LIBS yawscan_drivers LABEL unit)
   yawscan_test(config_unit_tests
     SOURCES config/loader_test.cpp config/apply_assignments_test.cpp config/shipped_config_test.cpp
@@ -24,6 +26,8 @@ if(NOT YAWSCAN_CORE_ONLY)
             daemon/thread_setup_test.cpp daemon/heartbeat_monitor_test.cpp
             daemon/control_protocol_test.cpp daemon/control_server_test.cpp
             daemon/session_format_test.cpp daemon/scanner_setup_test.cpp
+            daemon/stream_server_test.cpp
+            daemon/counters_test.cpp daemon/control_requests_test.cpp daemon/cloud_writer_test.cpp
     LIBS yawscan_daemon LABEL pipeline)
   # Its own binary: it replaces the global operator new to count allocations.
   yawscan_test(rt_alloc_tests

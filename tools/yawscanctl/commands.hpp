@@ -21,5 +21,9 @@ void add_base_commands(CLI::App& app, Action& action);
 void add_demo_command(CLI::App& app, Action& action);
 void add_replay_command(CLI::App& app, Action& action);
 void add_eval_commands(CLI::App& app, Action& action);
+void add_record_command(CLI::App& app, Action& action);
+void add_stream_commands(CLI::App& app, Action& action);
+void add_scan_commands(CLI::App& app, Action& action);
+void add_counters_command(CLI::App& app, Action& action);
 
 }  // namespace yawscan::tools

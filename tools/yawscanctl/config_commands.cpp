@@ -1,7 +1,9 @@
-// yawscanctl config validate|show|set.
+// yawscanctl config validate|show|set (a configuration file) and config get|apply|reload (the
+// running daemon's configuration, over its control socket).
 #include <cstdio>
 
 #include "commands.hpp"
+#include "daemon_call.hpp"
 #include "yawscan/config/loader.hpp"
 #include "yawscan/drivers/file_io.hpp"
 
@@ -14,10 +16,113 @@ int print_diagnostics(const config::Diagnostics& d) {
   return kInvalidConfig;
 }
 
+struct LiveOptions : DaemonCallOptions {
+  std::string key;
+  std::vector<std::string> assignments;
+};
+
+void print_value(const nlohmann::json& v) {
+  if (v.is_string()) {
+    std::printf("%s\n", v.get<std::string>().c_str());
+  } else {
+    std::printf("%s\n", v.dump(v.is_structured() ? 2 : -1).c_str());
+  }
+}
+
+void print_change(const nlohmann::json& r) {
+  if (r.contains("warning")) {
+    std::fprintf(stderr, "warning: %s\n", r.value("warning", "").c_str());
+  }
+  std::printf("configuration generation %d in force%s\n", r.value("generation", 0),
+              r.value("restarted", false) ? "; the pipeline was restarted" : "");
+  if (r.contains("note")) std::printf("%s\n", r.value("note", "").c_str());
+}
+
+// config get|apply|reload: the running daemon's configuration.
+void add_live_commands(CLI::App* cfg, Action& action) {
+  static LiveOptions opts;
+  opts.timeout_ms = 30000;  // apply and reload may restart the pipeline
+
+  CLI::App* get = cfg->add_subcommand(
+      "get", "print the running daemon's configuration, or the value at KEY (e.g. stream.port)");
+  get->add_option("KEY", opts.key, "a dotted key path or a section; without it, everything");
+  add_daemon_options(get, opts);
+  get->callback([&action] {
+    action = [] {
+      nlohmann::json request = {{"cmd", "config"}, {"action", "get"}};
+      if (!opts.key.empty()) request["key"] = opts.key;
+      nlohmann::json r;
+      if (const int rc = call_daemon(opts, request, "config get", r); rc != kOk) return rc;
+      if (opts.json) {
+        std::printf("%s\n", r.dump(2).c_str());
+      } else if (!opts.key.empty()) {
+        print_value(r["value"]);
+      } else {
+        std::printf("# the running configuration of yawscand (generation %d; file %s)\n",
+                    r.value("generation", 0), r.value("file", "?").c_str());
+        for (const auto& a : r["unsaved"]) {
+          std::printf("# not in the file: %s\n", a.get<std::string>().c_str());
+        }
+        std::fputs(r.value("yaml", "").c_str(), stdout);
+      }
+      return static_cast<int>(kOk);
+    };
+  });
+
+  CLI::App* apply = cfg->add_subcommand(
+      "apply",
+      "change keys of the running daemon (validated; the pipeline restarted when needed); the "
+      "file is NOT written");
+  apply
+      ->add_option("ASSIGNMENT", opts.assignments,
+                   "key.path=value, the value in YAML (3, fifo, \"0600\", [0, 1])")
+      ->required();
+  add_daemon_options(apply, opts);
+  apply->callback([&action] {
+    action = [] {
+      nlohmann::json r;
+      const nlohmann::json request = {
+          {"cmd", "config"}, {"action", "set"}, {"assignments", opts.assignments}};
+      if (const int rc = call_daemon(opts, request, "config apply", r); rc != kOk) return rc;
+      if (opts.json) {
+        std::printf("%s\n", r.dump(2).c_str());
+      } else {
+        print_change(r);
+      }
+      return static_cast<int>(kOk);
+    };
+  });
+
+  CLI::App* reload = cfg->add_subcommand(
+      "reload",
+      "make the running daemon reload its file (as SIGHUP does) and wait for the outcome");
+  add_daemon_options(reload, opts);
+  reload->callback([&action] {
+    action = [] {
+      nlohmann::json r;
+      if (const int rc =
+              call_daemon(opts, {{"cmd", "config"}, {"action", "reload"}}, "config reload", r);
+          rc != kOk) {
+        return rc;
+      }
+      if (opts.json) {
+        std::printf("%s\n", r.dump(2).c_str());
+      } else {
+        std::printf("%s reloaded\n", r.value("file", "?").c_str());
+        print_change(r);
+      }
+      return static_cast<int>(kOk);
+    };
+  });
+}
+
 }  // namespace
 
 void add_config_commands(CLI::App& app, Action& action) {
-  CLI::App* cfg = app.add_subcommand("config", "check, show and change a configuration file");
+  CLI::App* cfg = app.add_subcommand(
+      "config",
+      "configuration files (validate, show, set FILE) and the running daemon's configuration "
+      "(get, apply, reload)");
   cfg->require_subcommand(1);
 
   static std::string validate_file;
@@ -36,7 +141,9 @@ void add_config_commands(CLI::App& app, Action& action) {
   static std::string show_file;
   static bool show_keys = false;
   CLI::App* show =
-      cfg->add_subcommand("show", "print the effective configuration of FILE, defaults filled in");
+      cfg->add_subcommand("show",
+                          "print the effective configuration of FILE, defaults filled in "
+                          "(`config get` asks the running daemon)");
   show->add_option("FILE", show_file, "configuration file; without it, the built-in defaults");
   show->add_flag("--keys", show_keys, "list the key paths only");
   show->callback([&action] {
@@ -58,8 +165,10 @@ void add_config_commands(CLI::App& app, Action& action) {
 
   static std::string set_file;
   static std::vector<std::string> assignments;
-  CLI::App* set =
-      cfg->add_subcommand("set", "change keys in FILE (validated first, written atomically)");
+  CLI::App* set = cfg->add_subcommand(
+      "set",
+      "change keys in FILE (validated first, written atomically); the running daemon reads it "
+      "at `config reload`; `config apply` changes the running daemon instead");
   set->add_option("FILE", set_file, "configuration file (created if missing)")->required();
   set->add_option("ASSIGNMENT", assignments,
                   "key.path=value, the value in YAML (3, fifo, \"0600\", [0, 1])")
@@ -87,6 +196,8 @@ void add_config_commands(CLI::App& app, Action& action) {
       return static_cast<int>(kOk);
     };
   });
+
+  add_live_commands(cfg, action);
 }
 
 }  // namespace yawscan::tools

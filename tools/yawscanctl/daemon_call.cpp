@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "commands.hpp"
 #include "yawscan/daemon/control_protocol.hpp"
 
 namespace yawscan::tools {
@@ -20,18 +21,26 @@ void add_daemon_options(CLI::App* command, DaemonCallOptions& options) {
 
 std::optional<nlohmann::json> call_daemon(const DaemonCallOptions& options,
                                           const nlohmann::json& request, const std::string& what) {
-  auto reply =
+  nlohmann::json reply;
+  if (call_daemon(options, request, what, reply) != kOk) return std::nullopt;
+  return reply;
+}
+
+int call_daemon(const DaemonCallOptions& options, const nlohmann::json& request,
+                const std::string& what, nlohmann::json& reply) {
+  auto r =
       daemon::control_call(options.socket, request, std::chrono::milliseconds(options.timeout_ms));
-  if (!reply) {
-    std::fprintf(stderr, "yawscanctl %s: %s\n", what.c_str(), reply.error().message.c_str());
-    return std::nullopt;
+  if (!r) {
+    std::fprintf(stderr, "yawscanctl %s: %s\n", what.c_str(), r.error().message.c_str());
+    return kFailure;
   }
-  if (!reply->value("ok", false)) {
+  reply = std::move(*r);
+  if (!reply.value("ok", false)) {
     std::fprintf(stderr, "yawscanctl %s: %s\n", what.c_str(),
-                 reply->value("error", "refused").c_str());
-    return std::nullopt;
+                 reply.value("error", "refused").c_str());
+    return reply.contains("diagnostics") ? kInvalidConfig : kFailure;
   }
-  return *reply;
+  return kOk;
 }
 
 }  // namespace yawscan::tools

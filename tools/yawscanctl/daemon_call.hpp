@@ -23,4 +23,9 @@ void add_daemon_options(CLI::App* command, DaemonCallOptions& options);
 std::optional<nlohmann::json> call_daemon(const DaemonCallOptions& options,
                                           const nlohmann::json& request, const std::string& what);
 
+// The same, as an exit code: 0 with `reply` set; 3 when the daemon refused a configuration
+// change with the loader's diagnostics (its reply has "diagnostics"); 1 otherwise.
+int call_daemon(const DaemonCallOptions& options, const nlohmann::json& request,
+                const std::string& what, nlohmann::json& reply);
+
 }  // namespace yawscan::tools

@@ -42,6 +42,8 @@ struct DemoOptions {
   std::string pattern = "yawing";
   double speed_m_s = 0.5;    // the route driven at this speed (issue 6's figures: 0.5 m/s)
   double turn_deg_s = 30.0;  // and turn rate (30 deg/s)
+  int stream_port = 0;       // the point stream's port on loopback; 0: any free one
+  bool recording = true;     // record the session (sessions/)
 };
 
 volatile sig_atomic_t g_interrupted = 0;
@@ -223,8 +225,9 @@ int run_demo(const DemoOptions& o) {
   c.base.initial_yaw_deg = num(endpoints, nlohmann::json::json_pointer("/start/yaw_deg"));
   c.clouds.out_dir = (out / "clouds").string();
   c.clouds.formats = {config::CloudFormatName::kPly, config::CloudFormatName::k3dtk};
-  c.recording.enabled = true;
+  c.recording.enabled = o.recording;
   c.recording.dir = (out / "sessions").string();
+  c.stream.port = o.stream_port;
   const std::string config_path = (out / "yawscand.yaml").string();
   if (auto ok = drivers::write_file_atomic(config_path, config::to_yaml(c)); !ok) {
     return fail(ok.error().message);
@@ -248,6 +251,11 @@ int run_demo(const DemoOptions& o) {
   }
   std::printf("demo: yawscand %s up (pid %d); driving the route\n",
               status.value("version", "?").c_str(), daemon->pid());
+  if (status.contains("stream") && status["stream"].contains("address")) {
+    // Any number of clients may watch: yawscanctl record --stream ADDRESS --out FILE
+    std::printf("stream: %s\n", status["stream"]["address"].get<std::string>().c_str());
+  }
+  std::fflush(stdout);
 
   // 3. Run: telemetry every 0.5 s, progress every 2 s, until the route is done.
   std::ofstream telemetry(out / "telemetry.csv");
@@ -317,6 +325,7 @@ int run_demo(const DemoOptions& o) {
                          : nlohmann::json(nullptr)},
       {"distance_m", num(status, P("/assembler/odometry/distance_m"))},
       {"odometry_end_error_m", std::hypot(ex, ey)},
+      {"stream", status.value("stream", nlohmann::json(nullptr))},
       {"daemon_exit", daemon_exit ? nlohmann::json(*daemon_exit) : nlohmann::json(nullptr)},
       {"simulator_exit", sim_exit ? nlohmann::json(*sim_exit) : nlohmann::json(nullptr)},
   };
@@ -360,6 +369,13 @@ void add_demo_command(CLI::App& app, Action& action) {
   demo->add_option("--speed", opts.speed_m_s, "drive the route at this speed (m/s)")
       ->capture_default_str();
   demo->add_option("--turn-rate", opts.turn_deg_s, "turn at this rate on the route (deg/s)")
+      ->capture_default_str();
+  demo->add_flag("!--no-recording", opts.recording,
+                 "do not record the session (sessions/; the recorder's ring costs ~28 MiB)");
+  demo->add_option("--stream-port", opts.stream_port,
+                   "the point stream's TCP port on 127.0.0.1 (0: any free one, printed as "
+                   "`stream: HOST:PORT`)")
+      ->check(CLI::Range(0, 65535))
       ->capture_default_str();
   demo->add_option("--pattern", opts.pattern, "yawing (360 deg scans) or yawing_top (180 deg)")
       ->check(CLI::IsMember({"yawing", "yawing_top"}))

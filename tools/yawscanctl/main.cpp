@@ -20,6 +20,10 @@ int main(int argc, char** argv) {
   add_demo_command(app, action);
   add_replay_command(app, action);
   add_eval_commands(app, action);
+  add_record_command(app, action);
+  add_stream_commands(app, action);
+  add_scan_commands(app, action);
+  add_counters_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,4 +1,6 @@
-// yawscanctl status [--json]: asks the running daemon over its control socket.
+// yawscanctl status [--json] and counters [--prefix P] [--json]: ask the running daemon over
+// its control socket.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -24,6 +26,11 @@ void print_human(const nlohmann::json& s) {
               s.value("pid", 0), s.value("uptime_s", 0.0));
   std::printf("config: %s (generation %d%s)\n", cfg.value("file", "?").c_str(),
               cfg.value("generation", 0), reload.value("ok", true) ? "" : ", last reload REFUSED");
+  if (cfg.contains("unsaved") && !cfg["unsaved"].empty()) {
+    std::string keys;
+    for (const auto& a : cfg["unsaved"]) keys += (keys.empty() ? "" : ", ") + a.get<std::string>();
+    std::printf("        set by `config apply`, not in the file: %s\n", keys.c_str());
+  }
   const auto& mem = s["memory"];
   std::printf("memory: %s, %d MiB heap pre-faulted\n",
               mem.value("locked", false) ? "locked"
@@ -121,6 +128,10 @@ void print_human(const nlohmann::json& s) {
         "%llu no drive, %llu no pose; latency p99 %.2f ms\n",
         u("scans"), u("partial_scans"), u("points"), u("lines_used"), u("lines_no_drive"),
         u("lines_no_pose"), sc.contains("latency_ms") ? sc["latency_ms"].value("p99", 0.0) : 0.0);
+    if (sc.value("paused", false)) {
+      std::printf("3D scanning STOPPED (`yawscanctl scan start` resumes): %llu lines paused\n",
+                  u("lines_paused"));
+    }
   }
   if (s.contains("clouds") && s["clouds"].is_object()) {
     const auto& c = s["clouds"];
@@ -182,6 +193,36 @@ void add_status_command(CLI::App& app, Action& action) {
         std::printf("%s\n", reply->dump(2).c_str());
       } else {
         print_human(*reply);
+      }
+      return static_cast<int>(kOk);
+    };
+  });
+}
+
+void add_counters_command(CLI::App& app, Action& action) {
+  static DaemonCallOptions opts;
+  static std::string prefix;
+  opts.timeout_ms = 2000;
+  CLI::App* counters = app.add_subcommand(
+      "counters", "every number of the running daemon's status, one dotted key per line");
+  counters->add_option("-p,--prefix", prefix,
+                       "only the keys starting with it (rings., threads.assembler., devices.can.)");
+  add_daemon_options(counters, opts);
+  counters->callback([&action] {
+    action = [] {
+      nlohmann::json request = {{"cmd", "counters"}};
+      if (!prefix.empty()) request["prefix"] = prefix;
+      const auto reply = call_daemon(opts, request, "counters");
+      if (!reply) return static_cast<int>(kFailure);
+      if (opts.json) {
+        std::printf("%s\n", reply->dump(2).c_str());
+        return static_cast<int>(kOk);
+      }
+      const nlohmann::json& c = (*reply)["counters"];
+      std::size_t width = 0;
+      for (const auto& [key, value] : c.items()) width = std::max(width, key.size());
+      for (const auto& [key, value] : c.items()) {
+        std::printf("%-*s %s\n", static_cast<int>(width), key.c_str(), value.dump().c_str());
       }
       return static_cast<int>(kOk);
     };

@@ -1,6 +1,7 @@
 // Cloud format names and the one encoding entry point (see cloud_format.hpp).
 #include "yawscan/core/formats/cloud_format.hpp"
 
+#include "yawscan/core/formats/csv.hpp"
 #include "yawscan/core/formats/pcd.hpp"
 #include "yawscan/core/formats/ply.hpp"
 #include "yawscan/core/formats/three_dtk.hpp"
@@ -21,6 +22,8 @@ std::string_view to_string(CloudFormat format) {
       return "3dtk";
     case CloudFormat::k3dtkReflectance:
       return "3dtk_reflectance";
+    case CloudFormat::kCsv:
+      return "csv";
   }
   return "unknown";
 }
@@ -56,6 +59,8 @@ std::vector<EncodedFile> encode_cloud(const Cloud& cloud, CloudFormat format) {
       auto scan = encode_3dtk(cloud, format == CloudFormat::k3dtkReflectance);
       return {{".3d", std::move(scan.points)}, {".pose", std::move(scan.pose)}};
     }
+    case CloudFormat::kCsv:
+      return {{".csv", encode_csv(cloud)}};
   }
   return {};
 }

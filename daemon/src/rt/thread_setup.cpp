@@ -117,6 +117,16 @@ ThreadSetupResult apply_thread_spec(std::string_view name, const config::ThreadS
 
 MemorySetupResult setup_memory(const config::MemoryConfig& memory) {
   MemorySetupResult r;
+  // Threads started from now on get this stack, not glibc's 8 MiB: with mlockall every page of
+  // every stack is resident.
+  pthread_attr_t attr;
+  if (::pthread_attr_init(&attr) == 0) {
+    if (::pthread_attr_setstacksize(
+            &attr, static_cast<std::size_t>(memory.thread_stack_kib) * 1024) == 0) {
+      ::pthread_setattr_default_np(&attr);
+    }
+    ::pthread_attr_destroy(&attr);
+  }
   if (memory.lock) {
 #ifdef YAWSCAN_SANITIZED
     // Sanitizer runtimes map terabytes of shadow memory; locking it would exhaust the machine.

@@ -1,10 +1,11 @@
-// Cloud file formats (PLY, PCD, 3DTK): round trips, the exact layouts, the 3DTK frame
+// Cloud file formats (PLY, PCD, 3DTK, CSV): round trips, the exact layouts, the 3DTK frame
 // conversion, untrusted input; and the Cloud container they fill (capacity, drops, no
 // reallocation). Reads ../shared/data/3dtk_dat/ in place when it is there.
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -13,6 +14,7 @@
 
 #include "yawscan/core/cloud.hpp"
 #include "yawscan/core/formats/cloud_format.hpp"
+#include "yawscan/core/formats/csv.hpp"
 #include "yawscan/core/formats/pcd.hpp"
 #include "yawscan/core/formats/ply.hpp"
 #include "yawscan/core/formats/three_dtk.hpp"
@@ -211,7 +213,7 @@ TEST(CloudFormat, NamesRoundTripAndUnknownNamesListTheValidOnes) {
     ASSERT_TRUE(parsed) << to_string(f);
     EXPECT_EQ(*parsed, f);
   }
-  EXPECT_EQ(cloud_format_names(), "ply, ply_ascii, pcd, pcd_ascii, 3dtk, 3dtk_reflectance");
+  EXPECT_EQ(cloud_format_names(), "ply, ply_ascii, pcd, pcd_ascii, 3dtk, 3dtk_reflectance, csv");
   auto bad = parse_cloud_format("las");
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().code, ErrorCode::kInvalidArgument);
@@ -226,6 +228,8 @@ TEST(CloudFormat, EncodeCloudNamesTheFilesOfEachFormat) {
   ASSERT_EQ(tdtk.size(), 2u);
   EXPECT_EQ(tdtk[0].extension, ".3d");
   EXPECT_EQ(tdtk[1].extension, ".pose");
+  EXPECT_EQ(encode_cloud(c, CloudFormat::kCsv).at(0).extension, ".csv");
+  EXPECT_EQ(encode_cloud(c, CloudFormat::kCsv)[0].bytes, encode_csv(c));
   EXPECT_EQ(encode_cloud(c, CloudFormat::kPly)[0].bytes, encode_ply(c, PlyEncoding::kBinary));
 }
 
@@ -572,6 +576,107 @@ TEST(Pcd, TruncatedOrInconsistentFilesAreErrors) {
       << bad_value.error().message;
 }
 
+// ---- CSV
+
+TEST(Csv, RoundTripKeepsEveryPointFieldTheOriginAndTheMountBitIdentical) {
+  const Cloud c = sample_cloud();
+  auto back = decode_csv(encode_csv(c));
+  ASSERT_TRUE(back) << back.error().message;
+  expect_same_cloud(c, *back, /*with_track=*/false);
+  EXPECT_TRUE(back->track.empty());  // CSV has no place for it
+}
+
+TEST(Csv, FileIsTheDocumentedLayout) {
+  EXPECT_EQ(encode_csv(tiny_cloud()),
+            "# yawscan cloud 1\n"
+            "# scan 7 pattern yawing\n"
+            "# origin 1.500000000 1 2 3 1 0 0 0\n"
+            "# mount 0 0 0 1 0 0 0 0 0 0\n"
+            "# dropped 2\n"
+            "x,y,z,intensity,range_m,theta_rad,phi_rad,time_ns,line,beam,sx,sy,sz\n"
+            "1,2,3,0.5,2.5,0.75,1.25,1500000001,0,3,0.5,0.25,0.125\n");
+}
+
+TEST(Csv, ExtremeTimesNonFiniteValuesAndShortestFloatsRoundTrip) {
+  Cloud c;
+  CloudPoint p;
+  for (std::int64_t t : {std::int64_t{-9'200'000'000'000'000'000}, std::int64_t{0},
+                         std::int64_t{9'200'000'000'000'000'000}, std::int64_t{1}}) {
+    p.time = mono_from_ns(t);
+    p.world = {0.1f, std::numeric_limits<float>::infinity(), -1e-30f};
+    p.range_m = std::numeric_limits<float>::quiet_NaN();
+    p.intensity = std::numeric_limits<float>::denorm_min();
+    p.line = 4294967295u;
+    p.beam = 65535;
+    c.push(p);
+  }
+  const std::string text = encode_csv(c);
+  EXPECT_NE(text.find("\n0.1,inf,-1e-30,"), std::string::npos) << text;
+  auto back = decode_csv(text);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->time_ns, c.time_ns);
+  expect_bits_equal(back->x, c.x, "x");
+  expect_bits_equal(back->y, c.y, "y");
+  expect_bits_equal(back->z, c.z, "z");
+  expect_bits_equal(back->intensity, c.intensity, "intensity");
+  EXPECT_TRUE(std::isnan(back->range_m[0]));
+  EXPECT_EQ(back->line, c.line);
+  EXPECT_EQ(back->beam, c.beam);
+}
+
+TEST(Csv, ReadsColumnsByNameInAnyOrderIgnoringUnknownOnes) {
+  // CloudCompare's export: a "//" header, upper case, colours; CRLF line ends, spaces.
+  auto a =
+      decode_csv("//X,Y,Z,R,G,B,Intensity\r\n1.5, -2, 3e1,255,0,0,0.25\r\n\r\n4,5,6,0,0,0,1\r\n");
+  ASSERT_TRUE(a) << a.error().message;
+  ASSERT_EQ(a->size(), 2u);
+  EXPECT_EQ(a->x[0], 1.5f);
+  EXPECT_EQ(a->y[0], -2.0f);
+  EXPECT_EQ(a->z[0], 30.0f);
+  EXPECT_EQ(a->intensity[0], 0.25f);
+  EXPECT_EQ(a->z[1], 6.0f);
+  EXPECT_EQ(a->time_ns[1], 0);
+  EXPECT_EQ(a->range_m[1], 0.0f);
+
+  auto b = decode_csv("time_ns,z,beam,y,x\n-5,3,9,2,1\n");
+  ASSERT_TRUE(b) << b.error().message;
+  EXPECT_EQ(b->x[0], 1.0f);
+  EXPECT_EQ(b->time_ns[0], -5);
+  EXPECT_EQ(b->beam[0], 9);
+  EXPECT_EQ(b->origin.rotation.coeffs(), Eigen::Quaterniond::Identity().coeffs());
+
+  auto empty = decode_csv(std::string(kCsvHeader) + "\n");
+  ASSERT_TRUE(empty) << empty.error().message;
+  EXPECT_TRUE(empty->empty());
+}
+
+TEST(Csv, MalformedFilesAreRefusedNamingTheLine) {
+  const std::string head = "# yawscan cloud 1\nx,y,z,line,time_ns\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"", "no header"},
+      {"# only a comment\n", "no header"},
+      {"1,2,3\n", "CSV line 1: expected the header line"},
+      {"x,y,intensity\n1,2,3\n", "CSV line 1: expected the header line"},
+      {"x,y,z,X\n", "CSV line 1: column 'x' appears twice"},
+      {head + "1,2,3,4,5\n1,2,3,4\n", "CSV line 4: 4 fields for the header's 5 columns"},
+      {head + "1,2,3,4,5,6\n", "CSV line 3: 6 fields"},
+      {head + "1,two,3,4,5\n", "CSV line 3: column 'y': 'two' is not a number"},
+      {head + "1,,3,4,5\n", "CSV line 3: column 'y': '' is not a number"},
+      {head + "\n\n1,2,3,-1,5\n", "CSV line 5: column 'line': '-1' is not an integer"},
+      {head + "1,2,3,4,5.5\n", "CSV line 3: column 'time_ns': '5.5' is not an integer"},
+      {head + "1,2,3,4,9300000000000000000\n", "column 'time_ns'"},
+      {"# yawscan cloud 1\n# origin 1 2\nx,y,z\n", "CSV line 2: bad 'origin' line"},
+      {"# yawscan cloud 2\nx,y,z\n", "CSV line 1: unsupported yawscan cloud version"},
+  };
+  for (const auto& [text, expected] : cases) {
+    auto r = decode_csv(text);
+    ASSERT_FALSE(r) << text;
+    EXPECT_EQ(r.error().code, ErrorCode::kParse);
+    EXPECT_NE(r.error().message.find(expected), std::string::npos)
+        << r.error().message << "\nexpected: " << expected;
+  }
+}
+
 // ---- 3DTK
 
 // 3DTK's EulerToMatrix4 (include/slam6d/globals.icc), transcribed: a column-major 4x4 matrix
@@ -746,7 +851,7 @@ TEST(CloudFormats, RandomlyDamagedFilesAreReadOrRefusedNeverCrash) {
   const std::vector<std::string> files = {
       encode_ply(c, PlyEncoding::kBinary), encode_ply(c, PlyEncoding::kAscii),
       encode_pcd(c, PcdEncoding::kBinary), encode_pcd(c, PcdEncoding::kAscii),
-      encode_3dtk(c, true).points};
+      encode_3dtk(c, true).points,         encode_csv(c)};
   int refused = 0;
   for (int i = 0; i < 3000; ++i) {
     std::string f = files[static_cast<std::size_t>(i) % files.size()];
@@ -755,7 +860,7 @@ TEST(CloudFormats, RandomlyDamagedFilesAreReadOrRefusedNeverCrash) {
           static_cast<char>(std::uniform_int_distribution<int>(0, 255)(rng));
     }
     bool ok = false;
-    switch (i % 5) {
+    switch (i % 6) {
       case 0:
       case 1:
         ok = decode_ply(f).has_value();
@@ -764,8 +869,11 @@ TEST(CloudFormats, RandomlyDamagedFilesAreReadOrRefusedNeverCrash) {
       case 3:
         ok = decode_pcd(f).has_value();
         break;
-      default:
+      case 4:
         ok = decode_3dtk(f, "0 0 0 0 0 0").has_value();
+        break;
+      default:
+        ok = decode_csv(f).has_value();
     }
     refused += ok ? 0 : 1;
   }

@@ -189,7 +189,7 @@ TEST(RtAllocation, AssemblingLinesIntoScansAllocatesNothing) {
   SpscRing<DriveSample> drive(4096);
   SpscRing<WheelSample> wheels(4096);
   SpscRing<GyroSample> gyro(4096);
-  SpscRing<StreamPoint> stream(1 << 16);
+  SpscRing<StreamItem> stream(1 << 16);
   CloudPool pool(3, 70000, 1000);
   AssemblerInputs in;
   in.lines = &lines;
@@ -200,7 +200,8 @@ TEST(RtAllocation, AssemblingLinesIntoScansAllocatesNothing) {
   rc.dir = ::testing::TempDir() + "alloc-session-" + std::to_string(::getpid());
   auto recorder = SessionRecorder::open(rc, "s", "{}");
   ASSERT_TRUE(recorder.has_value()) << recorder.error().message;
-  Assembler assembler(c, in, AssemblerOutputs{&pool, &stream, recorder->get()});
+  EventBell bell;  // rung per line: one write(2) when armed, no allocation
+  Assembler assembler(c, in, AssemblerOutputs{&pool, &stream, &bell, recorder->get()});
   RtLog log(256);
   LmsLine line;
   line.count.values = 181;
@@ -224,7 +225,7 @@ TEST(RtAllocation, AssemblingLinesIntoScansAllocatesNothing) {
       lines.try_push(line);
     }
     n += allocations_on_this_thread_in([&] { assembler.step(t, log, &mono_now); });
-    StreamPoint p;
+    StreamItem p;
     while (stream.try_pop(p)) {
     }
     while (core::Cloud* cloud = pool.next_finished()) {

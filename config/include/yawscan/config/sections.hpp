@@ -16,6 +16,10 @@ struct FileMode {
   Reason operator()(const std::string& s) const;
 };
 std::uint32_t parse_file_mode(const std::string& s);  // assumes FileMode accepted it
+// A numeric IPv4 or IPv6 address ("127.0.0.1", "0.0.0.0", "::1", "::").
+struct IpAddress {
+  Reason operator()(const std::string& s) const;
+};
 
 struct DaemonConfig {
   std::string control_socket = "/run/yawscand/control.sock";
@@ -59,12 +63,14 @@ struct MemoryConfig {
   bool lock = true;              // mlockall(MCL_CURRENT | MCL_FUTURE)
   int prefault_stack_kib = 256;  // touched on every hard-timed thread's stack
   int prefault_heap_mib = 16;    // touched once at start and kept by malloc
+  int thread_stack_kib = 1024;   // every thread's stack (locked memory is resident: not 8 MiB)
 
   template <class V>
   void visit(V& v) {
     v.field("lock", lock);
     v.field("prefault_stack_kib", prefault_stack_kib, Range<int>{0, 8192});
     v.field("prefault_heap_mib", prefault_heap_mib, Range<int>{0, 4096});
+    v.field("thread_stack_kib", thread_stack_kib, Range<int>{512, 65536});
   }
 };
 
@@ -398,26 +404,26 @@ struct ScannerConfig {
   }
 };
 
-enum class CloudFormatName { kPly, kPlyAscii, kPcd, kPcdAscii, k3dtk, k3dtkReflectance };
-inline constexpr EnumNames<CloudFormatName, 6> kCloudFormatNames{
+enum class CloudFormatName { kPly, kPlyAscii, kPcd, kPcdAscii, k3dtk, k3dtkReflectance, kCsv };
+inline constexpr EnumNames<CloudFormatName, 7> kCloudFormatNames{
     {{"ply", CloudFormatName::kPly},
      {"ply_ascii", CloudFormatName::kPlyAscii},
      {"pcd", CloudFormatName::kPcd},
      {"pcd_ascii", CloudFormatName::kPcdAscii},
      {"3dtk", CloudFormatName::k3dtk},
-     {"3dtk_reflectance", CloudFormatName::k3dtkReflectance}}};
+     {"3dtk_reflectance", CloudFormatName::k3dtkReflectance},
+     {"csv", CloudFormatName::kCsv}}};
 constexpr const auto& enum_names(CloudFormatName) { return kCloudFormatNames; }
 
 // Finished 3D clouds: their pool, and where they are written (docs/formats.md).
 struct CloudsConfig {
   int pool = 4;               // clouds allocated at start (assembling, queued, being written)
-  int max_points = 262144;    // per cloud
+  int max_points = 131072;    // per cloud (a 0.5 deg yawing scan has 130,320)
   int max_lines = 4096;       // per cloud (its pose track)
   bool keep_partial = false;  // also hand on the partial scans at start, stop and after gaps
   std::string out_dir;        // empty: clouds are not written
   std::vector<CloudFormatName> formats{CloudFormatName::kPly};
-  int keep = 0;                       // 0: keep every file; n: only the newest n scans
-  int stream_ring_capacity = 131072;  // points for the stream (TCP server)
+  int keep = 0;  // 0: keep every file; n: only the newest n scans
   template <class V>
   void visit(V& v) {
     v.field("pool", pool, Range<int>{2, 64});
@@ -427,7 +433,33 @@ struct CloudsConfig {
     v.field("out_dir", out_dir, OptionalAbsolutePath{});
     v.field("formats", formats);
     v.field("keep", keep, Range<int>{0, 1000000});
-    v.field("stream_ring_capacity", stream_ring_capacity, Range<int>{1024, 16777216});
+  }
+};
+
+// The live point stream over TCP (docs/protocols.md "Point stream"): read-only for clients.
+struct StreamConfig {
+  bool enabled = true;
+  std::string bind = "127.0.0.1";   // "0.0.0.0" or "::" to serve every interface
+  int port = 5417;                  // 0: any free port (the log line `stream: HOST:PORT` names it)
+  int max_clients = 32;             // more are refused with an error message
+  int client_queue_blocks = 512;    // data messages queued per client; full: its oldest dropped
+  int subscribe_timeout_ms = 5000;  // a client must subscribe within this
+  int idle_timeout_s = 30;          // closed when it reads nothing this long while data waits
+  int status_period_ms = 1000;      // status messages to clients that asked for them
+  int send_buffer_kib = 0;          // SO_SNDBUF per client; 0: the kernel's default
+  int ring_capacity = 65536;        // points and markers from the assembler (~4.8 s)
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled);
+    v.field("bind", bind, IpAddress{});
+    v.field("port", port, Range<int>{0, 65535});
+    v.field("max_clients", max_clients, Range<int>{1, 1024});
+    v.field("client_queue_blocks", client_queue_blocks, Range<int>{8, 65536});
+    v.field("subscribe_timeout_ms", subscribe_timeout_ms, Range<int>{100, 600000});
+    v.field("idle_timeout_s", idle_timeout_s, Range<int>{0, 86400});
+    v.field("status_period_ms", status_period_ms, Range<int>{100, 60000});
+    v.field("send_buffer_kib", send_buffer_kib, Range<int>{0, 65536});
+    v.field("ring_capacity", ring_capacity, Range<int>{1024, 16777216});
   }
 };
 
@@ -459,6 +491,7 @@ struct YawscanConfig {
   ScannerConfig scanner;
   CloudsConfig clouds;
   RecordingConfig recording;
+  StreamConfig stream;
 
   template <class V>
   void visit(V& v) {
@@ -476,6 +509,7 @@ struct YawscanConfig {
     v.field("scanner", scanner);
     v.field("clouds", clouds);
     v.field("recording", recording);
+    v.field("stream", stream);
   }
 };
 

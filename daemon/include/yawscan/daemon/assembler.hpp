@@ -25,8 +25,9 @@
 #include "yawscan/daemon/drive_tracker.hpp"
 #include "yawscan/daemon/gpio_link.hpp"
 #include "yawscan/daemon/lms_link.hpp"
+#include "yawscan/daemon/rt/event_bell.hpp"
 #include "yawscan/daemon/session_tap.hpp"
-#include "yawscan/daemon/stream_point.hpp"
+#include "yawscan/daemon/stream_item.hpp"
 
 namespace yawscan::daemon {
 
@@ -45,7 +46,8 @@ AssemblerInputs inputs_of(LmsLink* lms, CanLink* can, GpioLink* gpio);
 // Where its products go; any may be null (not wanted).
 struct AssemblerOutputs {
   CloudPool* clouds = nullptr;
-  SpscRing<StreamPoint>* stream = nullptr;
+  SpscRing<StreamItem>* stream = nullptr;
+  EventBell* stream_bell = nullptr;  // rung after each line's points (wakes the stream server)
   SessionTap* tap = nullptr;
 };
 
@@ -59,6 +61,11 @@ class Assembler {
   // After the thread has stopped: the lines still waiting, then the scan in progress.
   void finish(core::MonoTime now, RtLog& log);
 
+  // Stops (true) or resumes using LMS lines (`scan stop` / `scan start`): while paused, lines
+  // are taken from the ring and counted, not used, not recorded. Any thread.
+  void set_paused(bool paused) { paused_.store(paused, std::memory_order_relaxed); }
+  bool paused() const { return paused_.load(std::memory_order_relaxed); }
+
   const DriveTracker& drive() const { return drive_; }
   nlohmann::json status(core::MonoTime now) const;  // any thread
 
@@ -68,6 +75,9 @@ class Assembler {
   bool ready(const LmsLine& line, core::MonoTime now) const;
   void process(const LmsLine& line, RtLog& log, core::MonoTime (*clock)());
   void publish_odometry();
+  void stream_line(const LmsLine& line, const core::LineResult& r,
+                   std::span<const core::CloudPoint> points);
+  void push_marker(StreamItem::Kind kind, const StreamMarker& m);
 
   AssemblerInputs in_;
   AssemblerOutputs out_;
@@ -89,6 +99,9 @@ class Assembler {
   core::ShadowFilterConfig shadow_;
   core::LatencyHistogram latency_{core::Nanos{10'000}, 10'000};  // 10 us bins up to 100 ms
   core::MonoTime latency_published_{};
+  std::atomic<bool> paused_{false};
+  std::int64_t stream_scan_ = -1;  // the scan the stream is in (-1: none started)
+  StreamMarker stream_end_{};      // its end marker so far (the last line's pose, points)
 
   struct Stats {
     std::atomic<double> x_m{0.0}, y_m{0.0}, z_m{0.0}, yaw_rad{0.0}, distance_m{0.0}, bias{0.0};
@@ -100,7 +113,7 @@ class Assembler {
     std::atomic<std::size_t> sonars{0};            // highest sonar index seen + 1
     // Lines and points.
     std::atomic<std::uint64_t> lines{0}, lines_used{0}, lines_empty{0}, lines_no_drive{0},
-        lines_no_pose{0}, lines_extrapolated{0}, lines_overflow{0};
+        lines_no_pose{0}, lines_extrapolated{0}, lines_overflow{0}, lines_paused{0};
     std::atomic<std::uint64_t> points{0}, beams_out_of_range{0}, beams_shadowed{0},
         stream_dropped{0};
     std::atomic<std::int64_t> max_pose_gap_ns{0};

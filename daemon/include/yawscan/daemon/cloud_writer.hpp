@@ -1,7 +1,7 @@
 // The cloud writer: a normal-priority thread that takes finished scans from the cloud pool,
 // writes each in the configured formats to clouds.out_dir (atomically: temp file + rename;
-// docs/formats.md), prunes to the newest clouds.keep scans, and gives the cloud back. Until the
-// TCP streamer exists it also empties the stream ring, counting the points. Never waits on the
+// docs/formats.md), prunes to the newest clouds.keep scans, keeps a copy of it (the latest
+// finished scan, for the `save` control command) and gives the cloud back. Never waits on the
 // assembler; a slow disk only delays the return of clouds (the assembler then counts
 // no_cloud_points).
 #pragma once
@@ -18,7 +18,6 @@
 #include "yawscan/config/sections.hpp"
 #include "yawscan/core/formats/cloud_format.hpp"
 #include "yawscan/daemon/cloud_pool.hpp"
-#include "yawscan/daemon/stream_point.hpp"
 
 namespace yawscan::daemon {
 
@@ -32,7 +31,7 @@ core::Expected<std::vector<std::string>> write_cloud_files(
 
 class CloudWriter {
  public:
-  CloudWriter(const config::CloudsConfig& config, CloudPool& pool, SpscRing<StreamPoint>* stream);
+  CloudWriter(const config::CloudsConfig& config, CloudPool& pool);
   ~CloudWriter();
 
   void start();
@@ -42,6 +41,17 @@ class CloudWriter {
 
   nlohmann::json status() const;
 
+  // The latest finished scan (its copy, taken on the writer's thread) written in `formats` to
+  // `dir` as write_cloud_files() does; kNotFound when no scan has finished since start. Any
+  // thread; the writer waits meanwhile, never the assembler.
+  struct Saved {
+    std::vector<std::string> files;
+    std::uint64_t index = 0;
+    std::size_t points = 0;
+  };
+  core::Expected<Saved> save_latest(const std::string& dir,
+                                    const std::vector<core::formats::CloudFormat>& formats);
+
  private:
   void run();
   void write(core::Cloud* cloud);
@@ -49,7 +59,6 @@ class CloudWriter {
   config::CloudsConfig config_;
   std::vector<core::formats::CloudFormat> formats_;
   CloudPool& pool_;
-  SpscRing<StreamPoint>* stream_;
   std::atomic<bool> running_{false};
   std::thread thread_;
   std::mutex write_mutex_;  // one writer at a time (the thread, or drain() on stop)
@@ -57,8 +66,13 @@ class CloudWriter {
   mutable std::mutex status_mutex_;
   std::string last_error_;
   std::vector<std::string> last_files_;
-  std::atomic<std::uint64_t> written_{0}, failed_{0}, points_{0}, streamed_{0}, removed_{0};
+  std::atomic<std::uint64_t> written_{0}, failed_{0}, points_{0}, removed_{0};
   std::atomic<double> last_write_s_{0.0};
+  // The latest finished cloud, reserved at construction (clouds.max_points, max_lines): copying
+  // into it never allocates.
+  std::mutex latest_mutex_;
+  core::Cloud latest_;
+  bool has_latest_ = false;
 };
 
 }  // namespace yawscan::daemon

@@ -4,6 +4,8 @@
 // machine goes.
 #pragma once
 
+#include <chrono>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,16 @@ struct ReplayOptions {
   std::vector<core::formats::CloudFormat> formats;  // empty: the recording's clouds.formats
   // `key.path=value` changes to the recording's configuration (a calibration to try, say).
   std::vector<std::string> assignments;
+  // Serve the replayed points as the daemon does, on a stream server bound to "HOST:PORT" (port
+  // 0: any free one); empty: no stream. The replay waits while the server's ring is over half
+  // full, so nothing is dropped on the way in. With a stream, a recording without
+  // clouds.out_dir and no out_dir writes no clouds.
+  std::string serve;
+  int wait_clients = 0;  // start only once this many clients subscribed
+  std::chrono::seconds wait_timeout{60};
+  std::function<void(const std::string& endpoint)> on_listening;  // e.g. print `stream: ...`
+  double speed = 0.0;  // 0: as fast as the machine goes; 1: real time; 10: ten times faster
+  int repeat = 1;      // replay the session this many times (a fresh assembler each time)
 };
 
 struct ReplayResult {
@@ -26,6 +38,8 @@ struct ReplayResult {
   double replay_s = 0.0;   // wall time of the replay
   std::vector<std::string> files;
   std::string out_dir;
+  std::string stream;  // the endpoint served, if any
+  std::uint64_t streamed_points = 0, stream_dropped_blocks = 0;
 };
 
 // `path`: a session directory or its session.yss.
