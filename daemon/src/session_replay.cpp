@@ -48,8 +48,7 @@ core::Expected<void> replay_once(SessionReader& reader, const config::YawscanCon
                      &rings.gyro,  &rings.incline, nullptr};
   SpscRing<StreamItem>* stream = server != nullptr ? &server->ring() : nullptr;
   Assembler assembler(
-      config, in,
-      AssemblerOutputs{&pool, stream, server != nullptr ? &server->bell() : nullptr});
+      config, in, AssemblerOutputs{&pool, stream, server != nullptr ? &server->bell() : nullptr});
   RtLog log(4096);
   core::MonoTime session_start{};
   const core::MonoTime pass_start = drivers::mono_now();
