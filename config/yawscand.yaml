@@ -16,7 +16,7 @@ memory:
   lock: true               # mlockall(MCL_CURRENT | MCL_FUTURE); a warning where refused
   prefault_stack_kib: 256  # stack touched on each hard-timed thread before it starts
   prefault_heap_mib: 16    # heap touched once at start and kept by malloc
-  thread_stack_kib: 1024   # every thread's stack (locked: all resident)
+  thread_stack_kib: 512    # every thread's stack (locked: all resident)
 
 supervisor:
   check_period_ms: 100     # heartbeat comparison period
@@ -158,7 +158,7 @@ scanner:
 
 # Finished 3D clouds (docs/config.md "clouds", docs/formats.md).
 clouds:
-  pool: 4                   # clouds allocated at start
+  pool: 3                   # clouds allocated at start
   max_points: 131072        # per cloud (a 0.5 deg yawing scan: 130,320)
   max_lines: 4096           # per cloud
   keep_partial: false       # also hand on the partial scans (start, stop, gaps)
@@ -184,3 +184,4 @@ stream:
   status_period_ms: 1000
   send_buffer_kib: 0        # SO_SNDBUF per client; 0 = the kernel's default
   ring_capacity: 65536      # points and markers from the assembler (~4.8 s)
+  priority: 20              # the streamer's SCHED_FIFO priority (0 = normal scheduling)

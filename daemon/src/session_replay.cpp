@@ -115,6 +115,7 @@ core::Expected<std::unique_ptr<StreamServer>> serve_stream(const config::Yawscan
   if (options.serve.empty()) return std::unique_ptr<StreamServer>{};
   const std::size_t colon = options.serve.rfind(':');
   config::StreamConfig sc = config.stream;
+  sc.priority = 0;  // an offline tool: normal scheduling
   std::string host = colon == std::string::npos ? "" : options.serve.substr(0, colon);
   if (host.size() >= 2 && host.front() == '[') host = host.substr(1, host.size() - 2);
   sc.bind = host.empty() ? "127.0.0.1" : host;

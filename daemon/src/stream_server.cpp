@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "stream_fanout.hpp"
+#include "yawscan/core/latency_histogram.hpp"
 #include "yawscan/daemon/daemon.hpp"
 #include "yawscan/daemon/rt/thread_setup.hpp"
 #include "yawscan/daemon/scanner_setup.hpp"
@@ -125,6 +126,10 @@ struct StreamServer::Impl {
   std::vector<iovec> iov;
   std::uint64_t sent_bytes = 0;
   core::MonoTime next_snapshot{};
+  // Telegram's last byte -> the block handed to every client's socket (or queue): the daemon's
+  // part of the latency a client sees.
+  std::vector<std::int64_t> cut_received;                       // blocks cut this turn
+  core::LatencyHistogram latency{core::Nanos{10'000}, 10'000};  // 10 us bins up to 100 ms
 };
 
 core::Expected<std::unique_ptr<StreamServer>> StreamServer::open(const config::StreamConfig& config,
@@ -200,6 +205,14 @@ void StreamServer::start() {
   if (running_.exchange(true)) return;
   thread_ = std::thread([this] {
     (void)set_thread_name("streamer");
+    if (config_.priority > 0) {  // above the clients and the rest, below the hard-timed threads
+      if (auto ok = set_fifo_priority(config_.priority); ok) {
+        realtime_.store(true, std::memory_order_relaxed);
+      } else {
+        spdlog::warn("stream: SCHED_FIFO {} refused ({}); the streamer runs with normal scheduling",
+                     config_.priority, ok.error().message);
+      }
+    }
     run();
   });
 }
@@ -336,6 +349,7 @@ void StreamServer::Impl::send_block(const StreamMarker* line_end, core::MonoTime
   h.base_time_ns = block.base_time_ns();
   if (line_end != nullptr) {
     h.received_ns = line_end->received_ns;
+    if (h.received_ns > 0) cut_received.push_back(h.received_ns);
     h.scan = line_end->scan;
     h.line = line_end->line;
   }
@@ -453,8 +467,13 @@ void StreamServer::Impl::snapshot(core::MonoTime now) {
                     {"queued", c->data_queued},
                     {"bytes", c->bytes}});
   }
+  const core::LatencySummary l = latency.summary();
   std::lock_guard lock(s.clients_mutex_);
   s.clients_status_ = std::move(list);
+  s.latency_status_ = {{"count", l.count},
+                       {"p50", static_cast<double>(l.p50.count()) / 1e6},
+                       {"p99", static_cast<double>(l.p99.count()) / 1e6},
+                       {"max", static_cast<double>(l.max.count()) / 1e6}};
 }
 
 void StreamServer::run() {
@@ -466,6 +485,11 @@ void StreamServer::run() {
     rung = false;
     m.take_ring(drivers::mono_now());
     m.serve(drivers::mono_now());
+    if (!m.cut_received.empty()) {
+      const std::int64_t sent = core::to_ns(drivers::mono_now());
+      for (const std::int64_t r : m.cut_received) m.latency.record(core::Nanos{sent - r});
+      m.cut_received.clear();
+    }
     bell_.arm();
     if (ring_.size_approx() > 0) continue;  // pushed before the bell was armed
     const int got =
@@ -504,10 +528,11 @@ void StreamServer::run() {
 
 nlohmann::json StreamServer::status() const {
   const auto& c = counters_;
-  nlohmann::json clients;
+  nlohmann::json clients, latency;
   {
     std::lock_guard lock(clients_mutex_);
     clients = clients_status_;
+    latency = latency_status_;
   }
   return {{"address", endpoint_.to_string()},
           {"clients", c.clients.load()},
@@ -525,6 +550,9 @@ nlohmann::json StreamServer::status() const {
           {"bytes_sent", c.bytes_sent.load()},
           {"dropped_blocks", c.dropped_blocks.load()},
           {"bell_writes", bell_.writes()},
+          {"policy", realtime_.load() ? "fifo" : "other"},
+          {"priority", realtime_.load() ? config_.priority : 0},
+          {"latency_ms", latency},
           {"client_list", clients}};
 }
 

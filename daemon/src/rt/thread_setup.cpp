@@ -139,6 +139,8 @@ MemorySetupResult setup_memory(const config::MemoryConfig& memory) {
     }
 #endif
   }
+  // One malloc arena: per-thread arenas would each lock (and so make resident) what they grow to.
+  ::mallopt(M_ARENA_MAX, 1);
   if (memory.prefault_heap_mib > 0) {
     // Keep freed memory in the process: no trimming and no mmap'd chunks given back.
     ::mallopt(M_TRIM_THRESHOLD, -1);

@@ -63,7 +63,7 @@ struct MemoryConfig {
   bool lock = true;              // mlockall(MCL_CURRENT | MCL_FUTURE)
   int prefault_stack_kib = 256;  // touched on every hard-timed thread's stack
   int prefault_heap_mib = 16;    // touched once at start and kept by malloc
-  int thread_stack_kib = 1024;   // every thread's stack (locked memory is resident: not 8 MiB)
+  int thread_stack_kib = 512;    // every thread's stack (locked memory is resident: not 8 MiB)
 
   template <class V>
   void visit(V& v) {
@@ -417,7 +417,7 @@ constexpr const auto& enum_names(CloudFormatName) { return kCloudFormatNames; }
 
 // Finished 3D clouds: their pool, and where they are written (docs/formats.md).
 struct CloudsConfig {
-  int pool = 4;               // clouds allocated at start (assembling, queued, being written)
+  int pool = 3;               // clouds allocated at start (assembling, queued, being written)
   int max_points = 131072;    // per cloud (a 0.5 deg yawing scan has 130,320)
   int max_lines = 4096;       // per cloud (its pose track)
   bool keep_partial = false;  // also hand on the partial scans at start, stop and after gaps
@@ -448,6 +448,7 @@ struct StreamConfig {
   int status_period_ms = 1000;      // status messages to clients that asked for them
   int send_buffer_kib = 0;          // SO_SNDBUF per client; 0: the kernel's default
   int ring_capacity = 65536;        // points and markers from the assembler (~4.8 s)
+  int priority = 20;                // SCHED_FIFO below the hard-timed threads; 0: normal scheduling
   template <class V>
   void visit(V& v) {
     v.field("enabled", enabled);
@@ -460,6 +461,7 @@ struct StreamConfig {
     v.field("status_period_ms", status_period_ms, Range<int>{100, 60000});
     v.field("send_buffer_kib", send_buffer_kib, Range<int>{0, 65536});
     v.field("ring_capacity", ring_capacity, Range<int>{1024, 16777216});
+    v.field("priority", priority, Range<int>{0, 98});
   }
 };
 

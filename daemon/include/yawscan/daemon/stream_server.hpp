@@ -71,7 +71,8 @@ class StreamServer {
   EventBell bell_;
   drivers::UniqueFd wake_fd_;  // eventfd: stop() wakes epoll
   std::atomic<bool> running_{false};
-  std::unique_ptr<Impl> impl_;  // the thread's state (clients, blocks)
+  std::atomic<bool> realtime_{false};  // the thread got stream.priority
+  std::unique_ptr<Impl> impl_;         // the thread's state (clients, blocks)
   std::thread thread_;
   mutable std::mutex description_mutex_;
   std::string description_;
@@ -86,6 +87,7 @@ class StreamServer {
   Counters counters_;
   mutable std::mutex clients_mutex_;  // the per-client status snapshot
   nlohmann::json clients_status_ = nlohmann::json::array();
+  nlohmann::json latency_status_ = nullptr;
 };
 
 }  // namespace yawscan::daemon
