@@ -206,7 +206,7 @@ void StreamServer::start() {
   thread_ = std::thread([this] {
     (void)set_thread_name("streamer");
     if (config_.priority > 0) {  // above the clients and the rest, below the hard-timed threads
-      if (auto ok = set_fifo_priority(config_.priority); ok) {
+      if (auto ok = set_fifo_priority_if_permitted(config_.priority); ok) {
         realtime_.store(true, std::memory_order_relaxed);
       } else {
         spdlog::warn("stream: SCHED_FIFO {} refused ({}); the streamer runs with normal scheduling",

@@ -12,6 +12,7 @@
 #include <gmock/gmock.h>
 
 #include "daemon_fixture.hpp"
+#include "sim_robot.hpp"
 #include "yawscan/drivers/file_io.hpp"
 
 namespace yawscan::test {
@@ -20,20 +21,10 @@ namespace {
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-const std::string kSim = kBin + "/tools/sim/yawscan-sim";
-
 class Clouds : public DaemonFixture {
  protected:
-  static nlohmann::json first_line(const std::string& path) {
-    std::ifstream in(path);
-    std::string line;
-    if (std::getline(in, line) && !line.empty() && line.back() == '}')
-      return nlohmann::json::parse(line, nullptr, false);
-    return nullptr;
-  }
   static double number(const nlohmann::json& j, const std::string& pointer) {
-    const nlohmann::json::json_pointer p(pointer);
-    return j.contains(p) && j[p].is_number() ? j[p].get<double>() : -1.0;
+    return number_at(j, pointer);
   }
   static std::vector<std::string> files(const std::string& dir, const std::string& ext) {
     std::vector<std::string> out;
@@ -58,37 +49,16 @@ class Clouds : public DaemonFixture {
 
   // Runs the simulator and the daemon until `scans` complete scans are written, then stops both.
   void run(const std::string& pattern, int scans) {
-    const std::string out = (dir_ / "sim").string();
-    truth_ = out + "/ground_truth";
     clouds_ = (dir_ / "clouds").string();
     sessions_ = (dir_ / "sessions").string();
-    const std::string name = "clouds" + std::to_string(::getpid());
-    const std::string sim_out = (dir_ / "sim.jsonl").string();
-    Process sim({"/bin/sh", "-c",
-                 "exec " + kSim + " --world box --seed 5 --out " + out + " --name " + name +
-                     " --pattern " + pattern +
+    SimRobot sim(dir_, "clouds",
+                 "--world box --seed 5 --pattern " + pattern +
                      " --route-delay 2 --route-speed 0.5 --route-turn-deg-s 30"
-                     " --axis-roll-deg 0.4 --axis-pitch-deg -0.3 --range-bias-m 0.03"
-                     " --status-every 0.5 > " +
-                     sim_out},
-                {}, (dir_ / "sim.log").string());
-    nlohmann::json endpoints;
-    ASSERT_TRUE(
-        eventually([&] { return (endpoints = first_line(sim_out)).is_object(); }, kPatience));
-    const std::string modbus = endpoints["modbus"];
+                     " --axis-roll-deg 0.4 --axis-pitch-deg -0.3 --range-bias-m 0.03");
+    ASSERT_TRUE(sim.started());
+    truth_ = sim.truth_dir();
     std::ostringstream y;
-    y << "daemon: {control_socket: " << socket_ << "}\n"
-      << "lms: {device: " << endpoints["lms"].get<std::string>() << ", reconnect_ms: 200}\n"
-      << "supervisor: {check_period_ms: 20, stall_timeout_ms: 5000}\n"
-      << "memory: {prefault_heap_mib: 4}\n"
-      << "threads:\n  lms_rx: {priority: 12}\n  can_rx: {priority: 12}\n"
-      << "  gpio_rx: {priority: 11}\n  assembler: {priority: 10}\n"
-      << "can: {backend: user, interface: " << name << "}\n"
-      << "gpio: {backend: user, chip: " << name << "}\n"
-      << "servo: {transport: tcp, port: " << modbus.substr(modbus.rfind(':') + 1) << "}\n"
-      << "base: {initial_x_m: " << endpoints["start"]["x_m"]
-      << ", initial_y_m: " << endpoints["start"]["y_m"]
-      << ", initial_yaw_deg: " << endpoints["start"]["yaw_deg"] << "}\n"
+    y << sim.daemon_yaml(socket_) << sim.base_at_start_yaml() << "stream: {port: 0}\n"
       << "scanner: {pattern: " << pattern
       << ", axis_roll_deg: 0.4, axis_pitch_deg: -0.3, range_bias_m: 0.03}\n"
       << "clouds: {out_dir: " << clouds_ << ", formats: [ply, 3dtk]}\n"
@@ -109,8 +79,8 @@ class Clouds : public DaemonFixture {
     EXPECT_EQ(number(s, "/recording/lost"), 0) << s.dump(1);
     daemon_->signal(SIGTERM);
     ASSERT_EQ(daemon_->wait_exit(kPatience), 0) << log();
-    sim.signal(SIGTERM);
-    ASSERT_EQ(sim.wait_exit(kPatience), 0);
+    sim.process().signal(SIGTERM);
+    ASSERT_EQ(sim.process().wait_exit(kPatience), 0);
     ASSERT_TRUE(fs::exists(truth_ + "/world_mesh.ply"));
   }
 

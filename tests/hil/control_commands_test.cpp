@@ -12,6 +12,7 @@
 #include <gmock/gmock.h>
 
 #include "daemon_fixture.hpp"
+#include "sim_robot.hpp"
 #include "yawscan/drivers/cloud_files.hpp"
 
 namespace yawscan::test {
@@ -20,22 +21,9 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-const std::string kSim = kBin + "/tools/sim/yawscan-sim";
-
 class Control : public DaemonFixture {
  protected:
-  static nlohmann::json first_line(const std::string& path) {
-    std::ifstream in(path);
-    std::string line;
-    if (std::getline(in, line) && !line.empty() && line.back() == '}')
-      return nlohmann::json::parse(line, nullptr, false);
-    return nullptr;
-  }
-  static double number(const nlohmann::json& j, const std::string& pointer) {
-    const nlohmann::json::json_pointer p(pointer);
-    return j.contains(p) && j[p].is_number() ? j[p].get<double>() : -1.0;
-  }
-  double stat(const std::string& pointer) { return number(status(), pointer); }
+  double stat(const std::string& pointer) { return number_at(status(), pointer); }
   // `config get KEY --json`'s value.
   nlohmann::json get(const std::string& key) {
     const nlohmann::json r = ctl_json("config get " + key + " --json");
@@ -44,31 +32,11 @@ class Control : public DaemonFixture {
 };
 
 TEST_F(Control, CommandsSteerTheRunningDaemon) {
-  const std::string out = (dir_ / "sim").string();
-  const std::string name = "ctl" + std::to_string(::getpid());
-  const std::string sim_out = (dir_ / "sim.jsonl").string();
   // The robot stands (its route starts after an hour): only the scanner moves.
-  Process sim({"/bin/sh", "-c",
-               "exec " + kSim + " --world box --seed 7 --out " + out + " --name " + name +
-                   " --route-delay 3600 --status-every 1 > " + sim_out},
-              {}, (dir_ / "sim.log").string());
-  nlohmann::json endpoints;
-  ASSERT_TRUE(eventually([&] { return (endpoints = first_line(sim_out)).is_object(); }, kPatience));
-  const std::string modbus = endpoints["modbus"];
+  SimRobot sim(dir_, "ctl", "--world box --seed 7 --route-delay 3600");
+  ASSERT_TRUE(sim.started());
   std::ostringstream y;
-  y << "daemon: {control_socket: " << socket_ << "}\n"
-    << "lms: {device: " << endpoints["lms"].get<std::string>() << ", reconnect_ms: 200}\n"
-    << "supervisor: {check_period_ms: 20, stall_timeout_ms: 5000}\n"
-    << "memory: {prefault_heap_mib: 4}\n"
-    << "threads:\n  lms_rx: {priority: 12}\n  can_rx: {priority: 12}\n"
-    << "  gpio_rx: {priority: 11}\n  assembler: {priority: 10}\n"
-    << "can: {backend: user, interface: " << name << "}\n"
-    << "gpio: {backend: user, chip: " << name << "}\n"
-    << "servo: {transport: tcp, port: " << modbus.substr(modbus.rfind(':') + 1) << "}\n"
-    << "base: {initial_x_m: " << endpoints["start"]["x_m"]
-    << ", initial_y_m: " << endpoints["start"]["y_m"]
-    << ", initial_yaw_deg: " << endpoints["start"]["yaw_deg"] << "}\n"
-    << "scanner: {pattern: yawing}\n"
+  y << sim.daemon_yaml(socket_) << sim.base_at_start_yaml() << "scanner: {pattern: yawing}\n"
     << "stream: {enabled: false, port: 5999}\n"
     << "log: {level: info}\n";  // clouds.out_dir unset: the daemon writes no clouds itself
   write(y.str());
@@ -110,7 +78,7 @@ TEST_F(Control, CommandsSteerTheRunningDaemon) {
   EXPECT_THAT(r.output, HasSubstr("not written to " + config_));
   EXPECT_EQ(get("log.level"), "debug");
   nlohmann::json s = status();
-  EXPECT_EQ(number(s, "/config/generation"), 2);
+  EXPECT_EQ(number_at(s, "/config/generation"), 2);
   EXPECT_EQ(s["config"]["unsaved"], nlohmann::json({"log.level=debug"}));
   r = ctl("config apply scanner.shadow_filter_deg=99");
   EXPECT_EQ(r.code, 3) << r.output;
@@ -133,8 +101,8 @@ TEST_F(Control, CommandsSteerTheRunningDaemon) {
   ASSERT_TRUE(eventually([&] { return stat("/assembler/scans/lines_paused") >= 40; }, kPatience))
       << status().dump(1);
   s = status();
-  const double used = number(s, "/assembler/scans/lines_used");
-  const double paused = number(s, "/assembler/scans/lines_paused");
+  const double used = number_at(s, "/assembler/scans/lines_used");
+  const double paused = number_at(s, "/assembler/scans/lines_paused");
   ASSERT_TRUE(
       eventually([&] { return stat("/assembler/scans/lines_paused") >= paused + 75; }, kPatience));
   EXPECT_EQ(stat("/assembler/scans/lines_used"), used);
@@ -152,20 +120,20 @@ TEST_F(Control, CommandsSteerTheRunningDaemon) {
   ASSERT_TRUE(eventually(
       [&] {
         s = status();
-        return number(s, "/assembler/scans/lines_paused") > 20 &&
+        return number_at(s, "/assembler/scans/lines_paused") > 20 &&
                s["devices"]["lms"]["unit"].value("variant", "") == "180x0.5";
       },
       kPatience))
       << status().dump(1) << log();
-  EXPECT_EQ(number(s, "/assembler/scans/lines_used"), 0);
+  EXPECT_EQ(number_at(s, "/assembler/scans/lines_used"), 0);
 
   // scan start: the scanning speed again, lines used, and scans of the new pattern finish.
   r = ctl("scan start");
   ASSERT_EQ(r.code, 0) << r.output;
   const nlohmann::json started = ctl_json("scan status --json");
   EXPECT_EQ(started["paused"], false) << started;
-  EXPECT_GT(number(started, "/set_point_deg_s"), 0.0) << started;
-  EXPECT_EQ(number(started, "/set_point_deg_s"), number(started, "/scanning_speed_deg_s"));
+  EXPECT_GT(number_at(started, "/set_point_deg_s"), 0.0) << started;
+  EXPECT_EQ(number_at(started, "/set_point_deg_s"), number_at(started, "/scanning_speed_deg_s"));
   ASSERT_TRUE(eventually([&] { return stat("/assembler/scans/scans") >= 1; }, 2 * kPatience))
       << status().dump(1) << log();
   EXPECT_GT(stat("/assembler/scans/lines_used"), 0);
@@ -210,8 +178,8 @@ TEST_F(Control, CommandsSteerTheRunningDaemon) {
 
   daemon_->signal(SIGTERM);
   EXPECT_EQ(daemon_->wait_exit(kPatience), 0) << log();
-  sim.signal(SIGTERM);
-  EXPECT_TRUE(sim.wait_exit(kPatience).has_value());
+  sim.process().signal(SIGTERM);
+  EXPECT_TRUE(sim.process().wait_exit(kPatience).has_value());
 }
 
 }  // namespace

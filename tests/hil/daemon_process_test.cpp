@@ -35,6 +35,7 @@ class DaemonProcess : public DaemonFixture {
       << "lms: {device: " << (lms.empty() ? (dir_ / "no-lms").string() : lms)
       << ", reconnect_ms: 100, baud: 38400}\n"
       << "supervisor: {check_period_ms: 20, stall_timeout_ms: 2000}\n"
+      << "stream: {port: 0}\n"  // tests run in parallel: never the default port
       << "memory: {prefault_heap_mib: 4}\n"
       << "threads:\n"
       << "  lms_rx: {priority: 12}\n  can_rx: " << can_rx << "\n"

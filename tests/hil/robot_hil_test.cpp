@@ -57,6 +57,7 @@ class RobotHil : public DaemonFixture {
       << "lms: {enabled: false}\n"
       << "supervisor: {check_period_ms: 20, stall_timeout_ms: 5000}\n"
       << "memory: {prefault_heap_mib: 4}\n"
+      << "stream: {port: 0}\n"
       << "threads:\n  lms_rx: {priority: 12}\n  can_rx: {priority: 12}\n"
       << "  gpio_rx: {priority: 11}\n  assembler: {priority: 10}\n"
       << "can: {backend: user, interface: " << name_ << ", reconnect_ms: 100, silent_ms: 150}\n"

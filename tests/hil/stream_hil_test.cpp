@@ -14,6 +14,7 @@
 #include <gmock/gmock.h>
 
 #include "daemon_fixture.hpp"
+#include "sim_robot.hpp"
 #include "yawscan/drivers/cloud_files.hpp"
 #include "yawscan/drivers/stream/stream_client.hpp"
 
@@ -24,16 +25,6 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 namespace ws = drivers::stream;
 
-const std::string kSim = kBin + "/tools/sim/yawscan-sim";
-
-nlohmann::json first_line(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  if (std::getline(in, line) && !line.empty() && line.back() == '}')
-    return nlohmann::json::parse(line, nullptr, false);
-  return nullptr;
-}
-
 struct Seen {
   float a, b, c, intensity;
 };
@@ -41,8 +32,8 @@ struct Seen {
 // One whole scan as a client sees it: scan_start .. scan_end, the points by their time.
 struct ScanSeen {
   std::uint32_t scan = 0;
-  std::uint32_t announced = 0;  // the scan_end's point count
-  std::map<std::int64_t, Seen> points;
+  std::uint32_t announced = 0;               // the scan_end's point count
+  std::multimap<std::int64_t, Seen> points;  // by time (lines read together may share times)
   std::size_t received = 0;
   std::uint64_t gaps = 0;
 };
@@ -73,7 +64,7 @@ ScanSeen receive_one_scan(ws::StreamClient& c, std::chrono::seconds patience) {
       EXPECT_EQ(p->header.scan, s.scan);
       for (std::size_t i = 0; i < p->count(); ++i) {
         const ws::WirePoint w = p->point(i);
-        s.points[p->header.base_time_ns + w.dt_ns] = Seen{w.a, w.b, w.c, w.intensity};
+        s.points.emplace(p->header.base_time_ns + w.dt_ns, Seen{w.a, w.b, w.c, w.intensity});
         ++s.received;
       }
     } else if (std::holds_alternative<ws::Gap>((*m)->message)) {
@@ -87,27 +78,11 @@ ScanSeen receive_one_scan(ws::StreamClient& c, std::chrono::seconds patience) {
 class Stream : public DaemonFixture {};
 
 TEST_F(Stream, ClientsGetTheLiveScansInBothFramesAndAStalledOneHurtsNobody) {
-  const std::string out = (dir_ / "sim").string();
   const std::string clouds = (dir_ / "clouds").string();
-  const std::string name = "stream" + std::to_string(::getpid());
-  const std::string sim_out = (dir_ / "sim.jsonl").string();
-  Process sim({"/bin/sh", "-c",
-               "exec " + kSim + " --world box --seed 7 --out " + out + " --name " + name +
-                   " --route-delay 2 --route-speed 0.3 --status-every 0.5 > " + sim_out},
-              {}, (dir_ / "sim.log").string());
-  nlohmann::json endpoints;
-  ASSERT_TRUE(eventually([&] { return (endpoints = first_line(sim_out)).is_object(); }, kPatience));
-  const std::string modbus = endpoints["modbus"];
+  SimRobot sim(dir_, "stream", "--world box --seed 7 --route-delay 2 --route-speed 0.3");
+  ASSERT_TRUE(sim.started());
   std::ostringstream y;
-  y << "daemon: {control_socket: " << socket_ << "}\n"
-    << "lms: {device: " << endpoints["lms"].get<std::string>() << "}\n"
-    << "memory: {prefault_heap_mib: 4}\n"
-    << "threads:\n  lms_rx: {priority: 12}\n  can_rx: {priority: 12}\n"
-    << "  gpio_rx: {priority: 11}\n  assembler: {priority: 10}\n"
-    << "can: {backend: user, interface: " << name << "}\n"
-    << "gpio: {backend: user, chip: " << name << "}\n"
-    << "servo: {transport: tcp, port: " << modbus.substr(modbus.rfind(':') + 1) << "}\n"
-    << "clouds: {out_dir: " << clouds
+  y << sim.daemon_yaml(socket_) << "clouds: {out_dir: " << clouds
     << ", formats: [ply]}\n"
     // A short queue and a small socket buffer: the stalled client must lose blocks here.
     << "stream: {port: 0, client_queue_blocks: 32, send_buffer_kib: 8, idle_timeout_s: 0}\n";
@@ -137,17 +112,20 @@ TEST_F(Stream, ClientsGetTheLiveScansInBothFramesAndAStalledOneHurtsNobody) {
                      "--out", world_pcd, "--json"},
                     {}, (dir_ / "record_world.log").string());
 
-  // This test's own client in the world frame: one whole scan, point by point.
-  ws::ClientOptions world_options;
-  world_options.server = *endpoint;
-  world_options.subscribe.frame = ws::Frame::kWorld;
-  auto world = ws::StreamClient::connect(world_options);
-  ASSERT_TRUE(world) << world.error().message;
-  const ScanSeen seen = receive_one_scan(*world, 3 * kPatience);
+  // This test's own client in the world frame: one whole scan, point by point; then it leaves
+  // (a client that stops reading would be a stalled one).
+  ScanSeen seen;
+  {
+    ws::ClientOptions world_options;
+    world_options.server = *endpoint;
+    world_options.subscribe.frame = ws::Frame::kWorld;
+    auto world = ws::StreamClient::connect(world_options);
+    ASSERT_TRUE(world) << world.error().message;
+    seen = receive_one_scan(*world, 3 * kPatience);
+  }
   EXPECT_EQ(seen.gaps, 0u);
   EXPECT_GT(seen.points.size(), 10000u);
   EXPECT_EQ(seen.announced, seen.received);
-  EXPECT_EQ(seen.points.size(), seen.received) << "points at the same time";
 
   ASSERT_EQ(rec_sensor.wait_exit(3 * kPatience), 0);
   ASSERT_EQ(rec_world.wait_exit(3 * kPatience), 0);
@@ -158,7 +136,7 @@ TEST_F(Stream, ClientsGetTheLiveScansInBothFramesAndAStalledOneHurtsNobody) {
   std::string unreadable;
   ASSERT_TRUE(eventually(
       [&] {
-        std::map<std::int64_t, Seen> written;
+        std::multimap<std::int64_t, Seen> written;
         std::error_code ec;
         for (const auto& e : fs::directory_iterator(clouds, ec)) {
           auto c = drivers::read_cloud(e.path().string());
@@ -167,14 +145,19 @@ TEST_F(Stream, ClientsGetTheLiveScansInBothFramesAndAStalledOneHurtsNobody) {
             continue;
           }
           for (std::size_t i = 0; i < c->size(); ++i)
-            written[c->time_ns[i]] = Seen{c->x[i], c->y[i], c->z[i], c->intensity[i]};
+            written.emplace(c->time_ns[i], Seen{c->x[i], c->y[i], c->z[i], c->intensity[i]});
         }
         found = same = 0;
         for (const auto& [t, p] : seen.points) {
-          auto it = written.lower_bound(t - 2);  // the files hold times as seconds (double)
-          if (it == written.end() || it->first > t + 2) continue;
-          ++found;
-          same += it->second.a == p.a && it->second.b == p.b && it->second.c == p.c;
+          // The files hold times as seconds (a double): within 2 ns.
+          bool in_cloud = false, equal = false;
+          for (auto it = written.lower_bound(t - 2); it != written.end() && it->first <= t + 2;
+               ++it) {
+            in_cloud = true;
+            equal = equal || (it->second.a == p.a && it->second.b == p.b && it->second.c == p.c);
+          }
+          found += in_cloud;
+          same += equal;
         }
         return found == seen.points.size();
       },
@@ -214,8 +197,8 @@ TEST_F(Stream, ClientsGetTheLiveScansInBothFramesAndAStalledOneHurtsNobody) {
 
   daemon_->signal(SIGTERM);
   EXPECT_EQ(daemon_->wait_exit(kPatience), 0) << log();
-  sim.signal(SIGTERM);
-  EXPECT_EQ(sim.wait_exit(kPatience), 0);
+  sim.process().signal(SIGTERM);
+  EXPECT_EQ(sim.process().wait_exit(kPatience), 0);
 }
 
 }  // namespace

@@ -84,6 +84,15 @@ void prefault_stack(std::size_t bytes) {
   for (std::size_t i = 0; i < bytes; i += page) p[i] = 0;
 }
 
+core::Expected<void> set_fifo_priority_if_permitted(int priority) {
+#ifdef YAWSCAN_SANITIZED
+  (void)priority;
+  return core::make_error(core::ErrorCode::kRefused, "SCHED_FIFO skipped in a sanitizer build");
+#else
+  return set_fifo_priority(priority);
+#endif
+}
+
 ThreadSetupResult apply_thread_spec(std::string_view name, const config::ThreadSpec& spec,
                                     std::size_t prefault_stack_bytes) {
   ThreadSetupResult r;

@@ -14,6 +14,9 @@ namespace yawscan::daemon {
 // Each of these acts on the calling thread.
 core::Expected<void> set_thread_name(std::string_view name);  // truncated to 15 bytes
 core::Expected<void> set_fifo_priority(int priority);
+// SCHED_FIFO for a thread outside the hard-timed set (the streamer): refused in a sanitizer build,
+// for the reason apply_thread_spec gives.
+core::Expected<void> set_fifo_priority_if_permitted(int priority);
 core::Expected<void> set_normal_scheduling();
 core::Expected<void> set_cpu_affinity(const std::vector<int>& cpus);
 void prefault_stack(std::size_t bytes);
