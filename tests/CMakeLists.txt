@@ -1,6 +1,7 @@
 # Tests: unit (per module), hil (real processes and sockets), fuzz (libFuzzer), bench.
 function(yawscan_test name)
-  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  # LOCK: tests sharing it never run at the same time (ctest RESOURCE_LOCK).
+  cmake_parse_arguments(ARG "" "LABEL;LOCK" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
@@ -8,8 +9,12 @@ function(yawscan_test name)
   yawscan_target_options(${name})
   # GoogleTest and GoogleMock parsed once per test binary, not once per file.
   target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <gmock/gmock.h>)
+  set(lock)
+  if(ARG_LOCK)
+    set(lock RESOURCE_LOCK ${ARG_LOCK})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS ${ARG_LABEL})
+    PROPERTIES LABELS ${ARG_LABEL} ${lock})
   # One target per label builds just those tests (the TSan stage builds pipeline and hil only).
   if(NOT TARGET yawscan_tests_${ARG_LABEL})
     add_custom_target(yawscan_tests_${ARG_LABEL})

@@ -1,4 +1,7 @@
 # Hardware-in-the-loop tests: the real binaries as processes, over real sockets and signals.
+# Those driving yawscan-sim's world in real time (ray casting, the whole pipeline, scored against
+# ground truth) take the lock `simulated_world`: two at once on 2 cores (under a sanitizer) load
+# the machine so that the scans' timing and so their accuracy suffer.
 yawscan_test(daemon_hil_tests
   SOURCES process.cpp daemon_process_test.cpp
   LIBS nlohmann_json::nlohmann_json LABEL hil)
@@ -30,23 +33,23 @@ add_dependencies(robot_hil_tests yawscand yawscanctl)
 
 yawscan_test(sim_world_hil_tests
   SOURCES process.cpp sim_world_test.cpp
-  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
+  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil LOCK simulated_world)
 add_dependencies(sim_world_hil_tests yawscand yawscanctl yawscan-sim)
 
 yawscan_test(clouds_hil_tests
   SOURCES process.cpp clouds_hil_test.cpp
-  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
+  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil LOCK simulated_world)
 add_dependencies(clouds_hil_tests yawscand yawscanctl yawscan-sim)
 
 # The control commands (scan, save, config, counters) on a daemon fed by yawscan-sim.
 yawscan_test(control_hil_tests
   SOURCES process.cpp control_commands_test.cpp
-  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
+  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil LOCK simulated_world)
 add_dependencies(control_hil_tests yawscand yawscanctl yawscan-sim)
 
 # The live point stream: record clients, a comparing client and a stalled one on a daemon fed by
 # yawscan-sim.
 yawscan_test(stream_hil_tests
   SOURCES process.cpp stream_hil_test.cpp
-  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
+  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil LOCK simulated_world)
 add_dependencies(stream_hil_tests yawscand yawscanctl yawscan-sim)
