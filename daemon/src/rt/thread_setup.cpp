@@ -126,8 +126,10 @@ ThreadSetupResult apply_thread_spec(std::string_view name, const config::ThreadS
 
 MemorySetupResult setup_memory(const config::MemoryConfig& memory) {
   MemorySetupResult r;
+#ifndef YAWSCAN_SANITIZED
   // Threads started from now on get this stack, not glibc's 8 MiB: with mlockall every page of
-  // every stack is resident.
+  // every stack is resident. (Not in a sanitizer build: nothing is locked there, and TSan's
+  // thread creation refuses the changed default.)
   pthread_attr_t attr;
   if (::pthread_attr_init(&attr) == 0) {
     if (::pthread_attr_setstacksize(
@@ -136,6 +138,7 @@ MemorySetupResult setup_memory(const config::MemoryConfig& memory) {
     }
     ::pthread_attr_destroy(&attr);
   }
+#endif
   if (memory.lock) {
 #ifdef YAWSCAN_SANITIZED
     // Sanitizer runtimes map terabytes of shadow memory; locking it would exhaust the machine.

@@ -314,7 +314,7 @@ TEST_F(StreamServerTest, ConnectDisconnectCyclesLeaveNoDescriptorsBehind) {
     if (i % 10 == 0) push_lines(static_cast<std::uint32_t>(i), 1);
   }
   ASSERT_TRUE(eventually([&] { return server_->status()["closed"] == 200; }));
-  EXPECT_EQ(open_fds(), before);
+  EXPECT_LE(open_fds(), before);  // none left open (a sanitizer runtime may close one of its own)
   EXPECT_EQ(server_->status()["clients"], 0);
 }
 
