@@ -369,7 +369,8 @@ void StreamServer::Impl::send_marker(StreamItem::Kind kind, const StreamMarker& 
   w.time_ns = m.time_ns;
   w.scan = m.scan;
   w.points = m.points;
-  w.pose = ws::Pose{m.qw, m.qx, m.qy, m.qz, m.tx, m.ty, m.tz};
+  const auto d = [](float v) { return static_cast<double>(v); };
+  w.pose = ws::Pose{d(m.qw), d(m.qx), d(m.qy), d(m.qz), d(m.tx), d(m.ty), d(m.tz)};
   auto msg = std::make_shared<stream_detail::Message>();
   msg->data = true;
   msg->seq = w.seq;
