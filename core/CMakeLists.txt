@@ -6,4 +6,6 @@ yawscan_library(yawscan_core
           src/move_compensation.cpp src/scan_builder.cpp src/shadow_filter.cpp
           src/formats/codec_util.cpp src/formats/cloud_format.cpp src/formats/ply.cpp
           src/formats/pcd.cpp src/formats/three_dtk.cpp src/formats/csv.cpp
+          src/map2d/virtual_scan.cpp src/map2d/line_extraction.cpp src/map2d/odometry_model.cpp
+          src/map2d/line_slam.cpp
   PUBLIC_DEPS Eigen3::Eigen tl::expected)

@@ -30,3 +30,11 @@ yawscan_target_options(eval_bench)
 add_executable(stream_bench stream_bench.cpp)
 target_link_libraries(stream_bench PRIVATE yawscan_drivers benchmark::benchmark)
 yawscan_target_options(stream_bench)
+
+add_executable(line_extraction_bench line_extraction_bench.cpp)
+target_link_libraries(line_extraction_bench PRIVATE yawscan_core benchmark::benchmark)
+yawscan_target_options(line_extraction_bench)
+
+add_executable(line_slam_bench line_slam_bench.cpp)
+target_link_libraries(line_slam_bench PRIVATE yawscan_core benchmark::benchmark)
+yawscan_target_options(line_slam_bench)

@@ -1,0 +1,60 @@
+// Virtual 2D scans (paper 001 §II-B): a finished 3D scan reduced to what a 2D SLAM needs. The
+// points are moved into the levelled robot frame at the scan's reference time (the base's position
+// and heading at its last line), projected onto the floor plane, and one point is kept per vertical
+// raw line: the one farthest from the robot (two per line for the yawing-top pattern, one on each
+// side of the fan), within a height band and a range window. Walls bound an indoor scene, so the
+// farthest point of a vertical fan is most probably a wall; floor, ceiling and clutter in front are
+// dropped.
+//
+// Two baselines from the same cloud, for comparison (paper 001 Fig. 4 and 6):
+//  * kNearest: the nearest point per bearing bin in the band (what pointcloud_to_laserscan and
+//    other 3D-to-2D converters do, made for obstacle avoidance);
+//  * kNearest with a thin band at 0.5 m: what a plain horizontal 2D scanner at that height sees
+//    (slice_config()).
+// Every point gets a 2x2 covariance: range noise along the horizontal ray, the angular noise
+// across it, and an isotropic term for the move compensation's residual. Pure; allocates the
+// output only (reserve it for a steady state without allocation).
+#pragma once
+
+#include <string_view>
+
+#include "yawscan/core/cloud.hpp"
+#include "yawscan/core/error.hpp"
+#include "yawscan/core/map2d/types.hpp"
+
+namespace yawscan::core::map2d {
+
+enum class VirtualScanMethod { kFarthest, kNearest };
+
+struct VirtualScanConfig {
+  VirtualScanMethod method = VirtualScanMethod::kFarthest;
+  double min_z_m = 0.3;  // height band in the robot frame (z up from the base origin): above the
+  double max_z_m = 2.2;  // floors of rooms a step up, below ceilings seen through a door
+  double min_range_m = 0.4;  // horizontal distance from the robot's centre
+  double max_range_m = 25.0;
+  double bearing_step_rad = 0.0174532925199;  // kNearest: the bin width (1 deg)
+  double sigma_range_m = 0.015;               // LMS 291 range noise (1 sigma)
+  double sigma_bearing_rad = 0.004;           // drive angle + beam direction (1 sigma)
+  double sigma_motion_m = 0.01;  // residual of the move compensation, isotropic (1 sigma)
+};
+
+// The converters' baseline: nearest per 1 deg bin up to 2 m (obstacles the robot could hit; the
+// ceiling above it would otherwise always be nearest).
+VirtualScanConfig nearest_config(VirtualScanConfig base = {});
+// The plain-2D-scanner baseline: nearest per 1 deg bin in [0.4, 0.6] m (a scanner at 0.5 m).
+VirtualScanConfig slice_config(VirtualScanConfig base = {});
+
+// "farthest", "nearest", "slice": the three ways the tools name; kParse otherwise.
+Expected<VirtualScanConfig> virtual_scan_preset(std::string_view name, VirtualScanConfig base = {});
+
+// The base's odometry pose projected onto the plane (x, y and the heading of its x axis).
+Pose2 planar(const StampedPose& pose);
+
+// The virtual scan of `cloud` into `out` (cleared first; its capacity is reused). The reference
+// is the last track pose (the cloud's origin when the track is empty); out.odometry is it.
+void make_virtual_scan(const Cloud& cloud, const VirtualScanConfig& config, Scan2& out);
+
+// The covariance of a planar point at `p` (robot frame) under `config`'s noise model.
+Eigen::Matrix2d point_covariance(const Eigen::Vector2d& p, const VirtualScanConfig& config);
+
+}  // namespace yawscan::core::map2d

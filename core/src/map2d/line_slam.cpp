@@ -1,0 +1,407 @@
+// LineSlam: SPmodel line-feature EKF SLAM (see header and docs/map2d.md "EKF SLAM").
+#include "yawscan/core/map2d/line_slam.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace yawscan::core::map2d {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kCovFloor = 1e-12;            // added to an observation's (d_y, d_yaw) variances
+constexpr Eigen::Index kInitialFeatures = 64;  // state capacity reserved up front
+constexpr double kIekfConverged = 1e-10;       // |Δ iterate| below which the IEKF stops early
+
+bool finite(const Pose2& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.yaw);
+}
+
+// The pairing's h and Jacobians from the feature's frame in the robot frame (g) and the observed
+// frame (e, robot frame): t = ⊖e ⊕ g, the feature's frame in the observed one, h = (t_y, t_yaw).
+// Linearised, the feature's frame in the observed frame is t ⊕ (d_F − Ad(t⁻¹) d_E − Ad(g⁻¹) d_R)
+// with d_F = Bᵀ p_F, d_E = Bᵀ p_E; M = ∂B(t ⊕ δ)/∂δ.
+LinePairing pairing_from(const Pose2& g, const Pose2& e) {
+  const Pose2 t = e.inverse() * g;
+  const double c = std::cos(t.yaw), s = std::sin(t.yaw);
+  Eigen::Matrix<double, 2, 3> m;
+  m << s, c, 0.0, 0.0, 0.0, 1.0;
+  LinePairing out;
+  out.h = {t.y, t.yaw};
+  out.robot = -m * adjoint_inverse(g);
+  out.feature = m.rightCols<2>();
+  out.observation = -(m * adjoint_inverse(t)).rightCols<2>();
+  return out;
+}
+
+// S^-1 h for a 2x2 S; false when S is not positive definite.
+bool solve2(const Eigen::Matrix2d& s, Eigen::Matrix2d& inverse) {
+  const double det = s(0, 0) * s(1, 1) - s(0, 1) * s(1, 0);
+  if (!(det > 0.0) || !(s(0, 0) > 0.0) || !std::isfinite(det)) return false;
+  inverse << s(1, 1) / det, -s(0, 1) / det, -s(1, 0) / det, s(0, 0) / det;
+  return true;
+}
+
+}  // namespace
+
+ObservedLine observed_line(const LineSegment& segment) {
+  ObservedLine o;
+  o.points = segment.points;
+  if (!std::isfinite(segment.alpha) || !std::isfinite(segment.r) || !segment.cov.allFinite() ||
+      !segment.p0.allFinite() || !segment.p1.allFinite() || segment.cov(0, 0) < 0.0 ||
+      segment.cov(1, 1) < 0.0) {
+    return o;
+  }
+  const Eigen::Vector2d n(std::cos(segment.alpha), std::sin(segment.alpha));
+  const Eigen::Vector2d t(-n.y(), n.x());
+  const double s_mid = t.dot(0.5 * (segment.p0 + segment.p1));
+  const Eigen::Vector2d origin = segment.r * n + s_mid * t;
+  o.frame = {origin.x(), origin.y(), wrap_angle(segment.alpha + 0.5 * kPi)};
+  const double a = t.dot(segment.p0) - s_mid, b = t.dot(segment.p1) - s_mid;
+  o.s0 = std::min(a, b);
+  o.s1 = std::max(a, b);
+  // A frame at the line's point s_mid (along t from the foot of the normal), y axis −n, perturbed
+  // by (d_y, d_yaw): δalpha = d_yaw, δr = s_mid d_yaw − d_y.
+  Eigen::Matrix2d j;
+  j << s_mid, -1.0, 1.0, 0.0;
+  const Eigen::Matrix2d sym = 0.5 * (segment.cov + segment.cov.transpose());
+  o.cov = j * sym * j.transpose();
+  o.cov.diagonal().array() += kCovFloor;
+  o.valid = o.cov.allFinite();
+  return o;
+}
+
+ObservedLine flipped(const ObservedLine& line) {
+  ObservedLine o = line;
+  o.frame.yaw = wrap_angle(line.frame.yaw + kPi);
+  o.cov(0, 1) = -line.cov(0, 1);
+  o.cov(1, 0) = -line.cov(1, 0);
+  o.s0 = -line.s1;
+  o.s1 = -line.s0;
+  return o;
+}
+
+LinePairing line_pairing(const Pose2& robot, const Pose2& feature, const Pose2& observed) {
+  return pairing_from(robot.inverse() * feature, observed);
+}
+
+Eigen::Matrix<double, 2, 3> new_feature_jacobian(const Pose2& observed) {
+  return adjoint_inverse(observed).bottomRows<2>();
+}
+
+LineSlam::LineSlam(LineSlamConfig config) : config_(config), pending_(config.odometry) {
+  reserve_state(3 + 2 * kInitialFeatures);
+  p_.setZero();
+}
+
+void LineSlam::reserve_state(Eigen::Index dim) {
+  if (dim <= p_.rows()) return;
+  const Eigen::Index cap = std::max<Eigen::Index>(dim, 2 * p_.rows());
+  Eigen::MatrixXd grown = Eigen::MatrixXd::Zero(cap, cap);
+  if (p_.rows() > 0) grown.topLeftCorner(dim_, dim_) = p_.topLeftCorner(dim_, dim_);
+  p_.swap(grown);
+  delta_.setZero(cap);
+  w_.setZero(cap, 2);
+}
+
+void LineSlam::predict_to(const Pose2& odometry) {
+  if (!finite(odometry)) return;
+  if (!started_) {
+    started_ = true;
+    odometry_ = odometry;
+    robot_ = anchor_.inverse() * odometry;
+    return;
+  }
+  const Pose2 u = odometry_.inverse() * odometry;
+  odometry_ = odometry;
+  robot_ = robot_ * u;
+  pending_.add(u);
+}
+
+Eigen::Matrix3d LineSlam::pose_cov() const {
+  // World ⊕ robot: x_true = A ⊕ d_A ⊕ X ⊕ d_X = A ⊕ X ⊕ (Ad(X⁻¹) d_A + d_X), independent parts.
+  const Eigen::Matrix3d a = adjoint_inverse(robot_);
+  const Eigen::Matrix3d& f = pending_.jacobian();
+  const Eigen::Matrix3d prr = p_.topLeftCorner<3, 3>();
+  return a * anchor_cov_ * a.transpose() + f * prr * f.transpose() + pending_.covariance();
+}
+
+void LineSlam::apply_prediction() {
+  if (pending_.steps() == 0) return;
+  // The process Jacobian F updates the robot's rows and columns (paper 001 §III-B).
+  const Eigen::Matrix3d& f = pending_.jacobian();
+  const Eigen::Matrix3d prr = p_.topLeftCorner<3, 3>();
+  p_.topLeftCorner<3, 3>() = f * prr * f.transpose() + pending_.covariance();
+  for (Eigen::Index k = 3; k < dim_; ++k) {
+    const Eigen::Vector3d v = f * p_.block<3, 1>(0, k);
+    p_.block<3, 1>(0, k) = v;
+    p_.block<1, 3>(k, 0) = v.transpose();
+  }
+  pending_.reset();
+}
+
+void LineSlam::reanchor() {
+  // Only with an empty map: the state is the robot alone, and the map frame moves to it.
+  const Eigen::Matrix3d a = adjoint_inverse(robot_);
+  anchor_cov_ = a * anchor_cov_ * a.transpose() + p_.topLeftCorner<3, 3>();
+  anchor_cov_ = 0.5 * (anchor_cov_ + anchor_cov_.transpose());
+  anchor_ = anchor_ * robot_;
+  robot_ = Pose2{};
+  p_.topLeftCorner<3, 3>().setZero();
+}
+
+LineSlam::Candidate LineSlam::associate(const ObservedLine& obs, double gate_chi2) const {
+  Candidate best;
+  const double ce = std::cos(obs.frame.yaw), se = std::sin(obs.frame.yaw);
+  const Eigen::Vector2d q0(obs.frame.x + obs.s0 * ce, obs.frame.y + obs.s0 * se);
+  const Eigen::Vector2d q1(obs.frame.x + obs.s1 * ce, obs.frame.y + obs.s1 * se);
+  const ObservedLine turned = flipped(obs);
+  const Eigen::Matrix3d prr = p_.topLeftCorner<3, 3>();
+  for (std::size_t f = 0; f < frames_.size(); ++f) {
+    const MapFeature& feature = map_.features[f];
+    const Predicted& pr = predicted_[f];
+    // Overlap first (cheap): the observation's endpoints projected onto the map line.
+    const double u0 = (q0.x() - pr.in_robot.x) * pr.c + (q0.y() - pr.in_robot.y) * pr.s;
+    const double u1 = (q1.x() - pr.in_robot.x) * pr.c + (q1.y() - pr.in_robot.y) * pr.s;
+    const double overlap =
+        std::min(std::max(u0, u1), feature.s1) - std::max(std::min(u0, u1), feature.s0);
+    if (!(overlap > config_.min_overlap_m) || overlap <= best.overlap) continue;
+    // The validation gate on the infinite lines, the observation turned to the feature's way.
+    const bool flip = std::abs(wrap_angle(pr.in_robot.yaw - obs.frame.yaw)) > 0.5 * kPi;
+    const ObservedLine& o = flip ? turned : obs;
+    const LinePairing pa = pairing_from(pr.in_robot, o.frame);
+    const Eigen::Index i = 3 + 2 * static_cast<Eigen::Index>(f);
+    const Eigen::Matrix2d cross = pa.robot * p_.block<3, 2>(0, i) * pa.feature.transpose();
+    const Eigen::Matrix2d s = pa.robot * prr * pa.robot.transpose() + cross + cross.transpose() +
+                              pa.feature * p_.block<2, 2>(i, i) * pa.feature.transpose() +
+                              pa.observation * o.cov * pa.observation.transpose();
+    Eigen::Matrix2d s_inv;
+    if (!solve2(s, s_inv)) continue;
+    const double d2 = pa.h.dot(s_inv * pa.h);
+    if (!(d2 < gate_chi2)) continue;
+    best = {static_cast<int>(f), overlap, d2, s(0, 0) * s(1, 1) - s(0, 1) * s(1, 0), flip};
+  }
+  return best;
+}
+
+void LineSlam::integrate(const ObservedLine& obs_in, const Candidate& c) {
+  const ObservedLine obs = c.flip ? flipped(obs_in) : obs_in;
+  const auto f = static_cast<std::size_t>(c.feature);
+  const Eigen::Index i = 3 + 2 * static_cast<Eigen::Index>(f);
+  // The local 5x5 prior over (robot, feature).
+  Eigen::Matrix<double, 5, 5> pl;
+  pl.topLeftCorner<3, 3>() = p_.topLeftCorner<3, 3>();
+  pl.topRightCorner<3, 2>() = p_.block<3, 2>(0, i);
+  pl.bottomLeftCorner<2, 3>() = p_.block<2, 3>(i, 0);
+  pl.bottomRightCorner<2, 2>() = p_.block<2, 2>(i, i);
+  // Iterated EKF: relinearise at x_0 ⊞ δ_k; δ_{k+1} = K_k (−h(x_k) + H_k δ_k). Only the robot's
+  // and the feature's parts of δ_k enter h and H, so the iterations are O(1).
+  Eigen::Matrix<double, 5, 1> local = Eigen::Matrix<double, 5, 1>::Zero();
+  Eigen::Matrix<double, 2, 5> h = Eigen::Matrix<double, 2, 5>::Zero();
+  Eigen::Matrix2d s = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d nu = Eigen::Vector2d::Zero();
+  bool have = false;
+  for (int it = 0; it < std::max(1, config_.iekf_iterations); ++it) {
+    const Pose2 x = robot_ * Pose2{local(0), local(1), local(2)};
+    const Pose2 fk = frames_[f] * Pose2{0.0, local(3), local(4)};
+    const LinePairing pa = pairing_from(x.inverse() * fk, obs.frame);
+    Eigen::Matrix<double, 2, 5> hk;
+    hk << pa.robot, pa.feature;
+    const Eigen::Matrix2d sk =
+        hk * pl * hk.transpose() + pa.observation * obs.cov * pa.observation.transpose();
+    Eigen::Matrix2d sk_inv;
+    if (!solve2(sk, sk_inv)) break;
+    h = hk;
+    s = sk;
+    nu = -pa.h + hk * local;
+    have = true;
+    const Eigen::Matrix<double, 5, 1> next = pl * hk.transpose() * (sk_inv * nu);
+    const bool converged = (next - local).norm() < kIekfConverged;
+    local = next;
+    if (converged) break;
+  }
+  if (!have) return;
+  const Eigen::LLT<Eigen::Matrix2d> llt(s);
+  if (llt.info() != Eigen::Success) return;
+  // The full update from the last linearisation: W = P Hᵀ, δ = W S⁻¹ ν, P ← P − W S⁻¹ Wᵀ, as
+  // V = W L⁻ᵀ (S = L Lᵀ): δ = V L⁻¹ ν, P ← P − V Vᵀ (symmetric by construction, O(n²)).
+  auto w = w_.topRows(dim_);
+  w.noalias() = p_.topLeftCorner(dim_, 3) * h.leftCols<3>().transpose();
+  w.noalias() += p_.middleCols(i, 2).topRows(dim_) * h.rightCols<2>().transpose();
+  const Eigen::Matrix2d l_inv = llt.matrixL().solve(Eigen::Matrix2d::Identity());
+  // In place (L⁻ᵀ is upper triangular): column 1 first, it still needs the old column 0.
+  const Eigen::Matrix2d m = l_inv.transpose();
+  w.col(1) = w.col(0) * m(0, 1) + w.col(1) * m(1, 1);
+  w.col(0) *= m(0, 0);
+  auto delta = delta_.head(dim_);
+  delta.noalias() = w * (l_inv * nu);
+  p_.topLeftCorner(dim_, dim_).noalias() -= w * w.transpose();
+  // Apply the errors to the frames and reset them (SPmodel centring).
+  robot_ = robot_ * Pose2{delta(0), delta(1), delta(2)};
+  for (std::size_t k = 0; k < frames_.size(); ++k) {
+    const Eigen::Index j = 3 + 2 * static_cast<Eigen::Index>(k);
+    frames_[k] = frames_[k] * Pose2{0.0, delta(j), delta(j + 1)};
+  }
+  ++map_.features[f].observations;
+  extend(f, obs);
+}
+
+void LineSlam::extend(std::size_t k, const ObservedLine& obs) {
+  MapFeature& feature = map_.features[k];
+  Pose2& frame = frames_[k];
+  // The observation's endpoints, through the updated robot, into the feature's frame.
+  const Pose2 in_feature = frame.inverse() * robot_ * obs.frame;
+  const double a = in_feature.apply({obs.s0, 0.0}).x();
+  const double b = in_feature.apply({obs.s1, 0.0}).x();
+  feature.s0 = std::min({feature.s0, a, b});
+  feature.s1 = std::max({feature.s1, a, b});
+  const double mid = 0.5 * (feature.s0 + feature.s1);
+  if (mid == 0.0) return;
+  // Origin back to the middle: moving it by `mid` along x maps (d_y, d_yaw) to
+  // (d_y + mid d_yaw, d_yaw), for the feature's rows and columns.
+  frame = frame * Pose2{mid, 0.0, 0.0};
+  feature.s0 -= mid;
+  feature.s1 -= mid;
+  const Eigen::Index i = 3 + 2 * static_cast<Eigen::Index>(k);
+
+}
+
+void LineSlam::add_feature(const ObservedLine& obs) {
+  const Eigen::Index i = dim_;
+  reserve_state(dim_ + 2);
+  const Eigen::Matrix<double, 2, 3> jr = new_feature_jacobian(obs.frame);
+  p_.block(i, 0, 2, dim_).noalias() = jr * p_.topLeftCorner(3, dim_);
+  p_.block(0, i, dim_, 2) = p_.block(i, 0, 2, dim_).transpose();
+  p_.block<2, 2>(i, i) = jr * p_.topLeftCorner<3, 3>() * jr.transpose() + obs.cov;
+  dim_ += 2;
+  frames_.push_back(robot_ * obs.frame);
+  MapFeature f;
+  f.id = next_id_++;
+  f.s0 = obs.s0;
+  f.s1 = obs.s1;
+  f.observations = 1;
+  map_.features.push_back(f);
+  predicted_.emplace_back();
+}
+
+void LineSlam::publish() {
+  // Keep P exactly symmetric.
+  for (Eigen::Index j = 0; j < dim_; ++j) {
+    for (Eigen::Index i = j + 1; i < dim_; ++i) {
+      const double v = 0.5 * (p_(i, j) + p_(j, i));
+      p_(i, j) = v;
+      p_(j, i) = v;
+    }
+  }
+  // The features in the world: A ⊕ F, (d_y, d_yaw) = B Ad(F⁻¹) d_A + p_F.
+  for (std::size_t k = 0; k < frames_.size(); ++k) {
+    const Eigen::Index i = 3 + 2 * static_cast<Eigen::Index>(k);
+    const Eigen::Matrix<double, 2, 3> j = new_feature_jacobian(frames_[k]);
+    MapFeature& f = map_.features[k];
+    f.frame = anchor_ * frames_[k];
+    f.cov = j * anchor_cov_ * j.transpose() + p_.block<2, 2>(i, i);
+  }
+}
+
+LineSlam::StepReport LineSlam::observe(std::uint64_t scan, MonoTime time,
+                                       std::span<const LineSegment> segments) {
+  if (!started_) predict_to(anchor_);
+  apply_prediction();
+  if (frames_.empty()) reanchor();
+  StepReport report;
+  report.observed = static_cast<int>(segments.size());
+  obs_.clear();
+  pending_obs_.clear();
+  assignments_.assign(segments.size(), Assignment{});
+  for (const LineSegment& seg : segments) {
+    obs_.push_back(observed_line(seg));
+    pending_obs_.push_back(obs_.back().valid ? 1 : 0);
+  }
+  predicted_.resize(frames_.size());
+  // Strongest observation first: of all remaining observations' best pairings, integrate the
+  // most certain (smallest det S), then associate the rest again on the updated state. When
+  // nothing of the scan passes the gate yet, the looser ambiguity gate is tried: every pairing
+  // seeing the same large error means the robot is off by more than its covariance admits (a
+  // rare odometry excursion), and one pairing integrated brings the others back into the gate.
+  for (;;) {
+    const Pose2 inv = robot_.inverse();
+    for (std::size_t k = 0; k < frames_.size(); ++k) {
+      Predicted& pr = predicted_[k];
+      pr.in_robot = inv * frames_[k];
+      pr.c = std::cos(pr.in_robot.yaw);
+      pr.s = std::sin(pr.in_robot.yaw);
+    }
+    int chosen = -1;
+    Candidate pick;
+    const bool recovering = report.matched == 0 && config_.ambiguity_chi2 > config_.gate_chi2;
+    for (int pass = 0; pass < (recovering ? 2 : 1) && chosen < 0; ++pass) {
+      const double gate = pass == 0 ? config_.gate_chi2 : config_.ambiguity_chi2;
+      for (std::size_t o = 0; o < obs_.size(); ++o) {
+        if (!pending_obs_[o]) continue;
+        const Candidate c = associate(obs_[o], gate);
+        if (c.feature < 0) continue;
+        if (chosen < 0 || c.det_s < pick.det_s) {
+          chosen = static_cast<int>(o);
+          pick = c;
+        }
+      }
+    }
+    if (chosen < 0) break;
+    const auto o = static_cast<std::size_t>(chosen);
+    integrate(obs_[o], pick);
+    pending_obs_[o] = 0;
+    Assignment& a = assignments_[o];
+    a.outcome = Outcome::kMatched;
+    a.feature_id = map_.features[static_cast<std::size_t>(pick.feature)].id;
+    a.overlap_m = pick.overlap;
+    a.mahalanobis2 = pick.d2;
+    ++report.matched;
+    report.nis += pick.d2;
+  }
+  // What is left had no compatible, overlapping feature. Just outside the gate: ambiguous, so
+  // rejected; otherwise a new feature if long enough and well supported, or rejected. (All are
+  // judged against the map before this scan's new features.)
+  for (std::size_t o = 0; o < obs_.size(); ++o) {
+    if (!pending_obs_[o]) continue;
+    const Candidate c = associate(obs_[o], std::max(config_.ambiguity_chi2, config_.gate_chi2));
+    if (c.feature < 0) continue;
+    pending_obs_[o] = 0;
+    Assignment& a = assignments_[o];
+    a.outcome = Outcome::kAmbiguous;
+    a.feature_id = map_.features[static_cast<std::size_t>(c.feature)].id;
+    a.overlap_m = c.overlap;
+    a.mahalanobis2 = c.d2;
+    ++report.ambiguous;
+    ++report.rejected;
+  }
+  for (std::size_t o = 0; o < obs_.size(); ++o) {
+    if (assignments_[o].outcome != Outcome::kRejected) continue;
+    const ObservedLine& obs = obs_[o];
+    if (pending_obs_[o] && obs.length() >= config_.min_new_length_m &&
+        obs.points >= config_.min_new_points) {
+      add_feature(obs);
+      assignments_[o].outcome = Outcome::kAdded;
+      assignments_[o].feature_id = map_.features.back().id;
+      ++report.added;
+    } else {
+      ++report.rejected;
+    }
+  }
+  publish();
+  PathPose pp;
+  pp.scan = scan;
+  pp.time = time;
+  pp.estimate = pose();
+  pp.odometry = odometry_;
+  pp.cov = pose_cov();
+  map_.path.push_back(pp);
+  map_.observations += static_cast<std::uint64_t>(report.observed);
+  map_.matched += static_cast<std::uint64_t>(report.matched);
+  map_.added += static_cast<std::uint64_t>(report.added);
+  map_.rejected += static_cast<std::uint64_t>(report.rejected);
+  return report;
+}
+
+}  // namespace yawscan::core::map2d

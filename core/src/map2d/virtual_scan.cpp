@@ -1,0 +1,147 @@
+// Virtual 2D scans (see header).
+#include "yawscan/core/map2d/virtual_scan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+
+namespace yawscan::core::map2d {
+
+namespace {
+
+struct Candidate {
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();
+  double range = -1.0;  // < 0: none yet
+};
+
+// Point i in the levelled robot frame, projected: range < 0 when outside the band or window.
+Candidate planar_point(const Cloud& cloud, std::size_t i, const Eigen::Isometry3d& world_to_robot,
+                       const VirtualScanConfig& config) {
+  const Eigen::Vector3d w(static_cast<double>(cloud.x[i]), static_cast<double>(cloud.y[i]),
+                          static_cast<double>(cloud.z[i]));
+  const Eigen::Vector3d r = world_to_robot * w;
+  if (!(r.z() >= config.min_z_m && r.z() <= config.max_z_m)) return {};
+  const double range = std::hypot(r.x(), r.y());
+  if (!(range >= config.min_range_m && range <= config.max_range_m)) return {};
+  return {r.head<2>(), range};
+}
+
+void push_point(Scan2& out, const Eigen::Vector2d& p, const VirtualScanConfig& config) {
+  ScanPoint2 s;
+  s.p = p;
+  s.cov = point_covariance(p, config);
+  s.bearing = std::atan2(p.y(), p.x());
+  out.points.push_back(s);
+}
+
+// The farthest point per (line, side): two sides for the yawing-top pattern (beams before and
+// after the zenith), one for the yawing pattern.
+void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_robot,
+                       const VirtualScanConfig& config, Scan2& out) {
+  const bool two_sides = cloud.pattern == ScanPattern::kYawingTop;
+  Candidate best[2];
+  std::uint32_t current = 0;
+  bool any = false;
+  auto flush = [&] {
+    for (Candidate& c : best) {
+      if (c.range >= 0.0) push_point(out, c.p, config);
+      c = Candidate{};
+    }
+  };
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!any || cloud.line[i] != current) {
+      flush();
+      current = cloud.line[i];
+      any = true;
+    }
+    const Candidate c = planar_point(cloud, i, world_to_robot, config);
+    if (c.range < 0.0) continue;
+    const int side =
+        two_sides && static_cast<double>(cloud.phi_rad[i]) > std::numbers::pi / 2.0 ? 1 : 0;
+    if (c.range > best[side].range) best[side] = c;
+  }
+  flush();
+}
+
+void nearest_per_bearing(const Cloud& cloud, const Eigen::Isometry3d& world_to_robot,
+                         const VirtualScanConfig& config, Scan2& out) {
+  const double step = config.bearing_step_rad > 0.0 ? config.bearing_step_rad : 0.0174532925199;
+  const auto bins = static_cast<std::size_t>(std::ceil(2.0 * std::numbers::pi / step));
+  std::vector<Candidate> best(bins);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Candidate c = planar_point(cloud, i, world_to_robot, config);
+    if (c.range < 0.0) continue;
+    const double b = std::atan2(c.p.y(), c.p.x()) + std::numbers::pi;  // [0, 2 pi]
+    const auto k = std::min(bins - 1, static_cast<std::size_t>(b / step));
+    if (best[k].range < 0.0 || c.range < best[k].range) best[k] = c;
+  }
+  for (const Candidate& c : best) {
+    if (c.range >= 0.0) push_point(out, c.p, config);
+  }
+}
+
+}  // namespace
+
+VirtualScanConfig nearest_config(VirtualScanConfig base) {
+  base.method = VirtualScanMethod::kNearest;
+  base.max_z_m = std::min(base.max_z_m, 2.0);
+  return base;
+}
+
+VirtualScanConfig slice_config(VirtualScanConfig base) {
+  base.method = VirtualScanMethod::kNearest;
+  base.min_z_m = 0.4;
+  base.max_z_m = 0.6;
+  return base;
+}
+
+Expected<VirtualScanConfig> virtual_scan_preset(std::string_view name, VirtualScanConfig base) {
+  if (name == "farthest") {
+    base.method = VirtualScanMethod::kFarthest;
+    return base;
+  }
+  if (name == "nearest") return nearest_config(base);
+  if (name == "slice") return slice_config(base);
+  return make_error(ErrorCode::kParse, "unknown virtual scan '" + std::string(name) +
+                                           "' (farthest, nearest or slice)");
+}
+
+Pose2 planar(const StampedPose& pose) {
+  const Eigen::Vector3d ax = pose.rotation * Eigen::Vector3d::UnitX();
+  return {pose.translation.x(), pose.translation.y(), std::atan2(ax.y(), ax.x())};
+}
+
+Eigen::Matrix2d point_covariance(const Eigen::Vector2d& p, const VirtualScanConfig& config) {
+  const double range = p.norm();
+  const Eigen::Vector2d u = range > 1e-9 ? Eigen::Vector2d(p / range) : Eigen::Vector2d::UnitX();
+  const Eigen::Vector2d v(-u.y(), u.x());
+  const double m2 = config.sigma_motion_m * config.sigma_motion_m;
+  const double along = config.sigma_range_m * config.sigma_range_m + m2;
+  const double across = range * range * config.sigma_bearing_rad * config.sigma_bearing_rad + m2;
+  return along * u * u.transpose() + across * v * v.transpose();
+}
+
+void make_virtual_scan(const Cloud& cloud, const VirtualScanConfig& config, Scan2& out) {
+  out.points.clear();
+  out.index = cloud.index;
+  const StampedPose& ref = cloud.track.empty() ? cloud.origin : cloud.track.back();
+  out.time = ref.time;
+  out.odometry = planar(ref);
+  // The levelled robot frame at the reference: the base's position and heading, no roll or
+  // pitch (the floor plane the 2D map lives in; heights are measured from the base's origin).
+  Eigen::Isometry3d robot = Eigen::Isometry3d::Identity();
+  robot.translation() = ref.translation;
+  robot.linear() = Eigen::AngleAxisd(out.odometry.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Isometry3d world_to_robot = robot.inverse();
+  if (config.method == VirtualScanMethod::kFarthest) {
+    farthest_per_line(cloud, world_to_robot, config, out);
+  } else {
+    nearest_per_bearing(cloud, world_to_robot, config, out);
+  }
+  std::sort(out.points.begin(), out.points.end(),
+            [](const ScanPoint2& a, const ScanPoint2& b) { return a.bearing < b.bearing; });
+}
+
+}  // namespace yawscan::core::map2d

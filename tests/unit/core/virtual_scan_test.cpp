@@ -1,0 +1,108 @@
+// Virtual 2D scans from a synthetic 3D scan of a room with a table-high box in it.
+#include "yawscan/core/map2d/virtual_scan.hpp"
+
+#include "synthetic_room.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace yawscan::core::map2d {
+namespace {
+
+using test::on_table;
+using test::scan_room;
+using test::wall_distance;
+
+TEST(VirtualScan, FarthestPointPerLineSeesTheWallsBehindTheTable) {
+  const Cloud c = scan_room(ScanPattern::kYawing, 3.0, 3.5, 0.4);
+  Scan2 s;
+  make_virtual_scan(c, VirtualScanConfig{}, s);
+  EXPECT_EQ(s.index, 7u);
+  EXPECT_NEAR(s.odometry.x, 3.0, 1e-12);
+  EXPECT_NEAR(s.odometry.yaw, 0.4, 1e-12);
+  EXPECT_EQ(s.points.size(), 360u);  // one per vertical line
+  for (const ScanPoint2& p : s.points) {
+    const Eigen::Vector2d w = s.odometry.apply(p.p);
+    EXPECT_LT(wall_distance(w), 1e-4) << w.transpose();
+  }
+  for (std::size_t i = 1; i < s.points.size(); ++i) {
+    EXPECT_LE(s.points[i - 1].bearing, s.points[i].bearing);
+  }
+}
+
+TEST(VirtualScan, YawingTopKeepsTwoPointsPerLineOneEachSide) {
+  const Cloud c = scan_room(ScanPattern::kYawingTop, 3.0, 3.5, -1.0);
+  Scan2 s;
+  make_virtual_scan(c, VirtualScanConfig{}, s);
+  EXPECT_EQ(s.points.size(), 360u);  // 180 lines, two sides
+  int table = 0;
+  for (const ScanPoint2& p : s.points) {
+    const Eigen::Vector2d w = s.odometry.apply(p.p);
+    EXPECT_LT(wall_distance(w), 1e-4) << w.transpose();
+    table += on_table(w) ? 1 : 0;
+  }
+  EXPECT_EQ(table, 0);
+}
+
+TEST(VirtualScan, NearestPerBearingAndTheHorizontalSliceSeeTheTable) {
+  const Cloud c = scan_room(ScanPattern::kYawing, 3.0, 3.5, 0.0);
+  for (const auto& config : {virtual_scan_preset("nearest").value(), slice_config()}) {
+    Scan2 s;
+    make_virtual_scan(c, config, s);
+    ASSERT_GT(s.points.size(), 250u);  // 1 deg lines in 1 deg bins: a few bins alias empty
+    int table = 0;
+    for (const ScanPoint2& p : s.points) table += on_table(s.odometry.apply(p.p)) ? 1 : 0;
+    // The table's west face spans 2 atan(1.5 / 3) ~ 53 deg seen from (3, 3.5), less aliased bins.
+    EXPECT_GT(table, 30);
+  }
+}
+
+TEST(VirtualScan, HeightBandAndRangeWindowFilter) {
+  const Cloud c = scan_room(ScanPattern::kYawing, 3.0, 3.5, 0.0);
+  VirtualScanConfig config;
+  config.max_range_m = 4.0;  // only the west wall (3 m) and parts of the south/north walls
+  Scan2 s;
+  make_virtual_scan(c, config, s);
+  ASSERT_FALSE(s.points.empty());
+  for (const ScanPoint2& p : s.points) EXPECT_LE(p.p.norm(), 4.0 + 1e-9);
+  config = VirtualScanConfig{};
+  config.min_z_m = 5.0;  // above the ceiling: nothing
+  make_virtual_scan(c, config, s);
+  EXPECT_TRUE(s.points.empty());
+}
+
+TEST(VirtualScan, PointCovarianceIsRangeAlongTheRayAndAngleAcrossIt) {
+  VirtualScanConfig config;
+  config.sigma_range_m = 0.02;
+  config.sigma_bearing_rad = 0.01;
+  config.sigma_motion_m = 0.0;
+  const Eigen::Matrix2d c = point_covariance({0.0, 5.0}, config);
+  EXPECT_NEAR(c(1, 1), 0.02 * 0.02, 1e-12);         // along the ray (y)
+  EXPECT_NEAR(c(0, 0), 25.0 * 0.01 * 0.01, 1e-12);  // across it
+  EXPECT_NEAR(c(0, 1), 0.0, 1e-12);
+  const Eigen::Matrix2d origin = point_covariance({0.0, 0.0}, config);
+  EXPECT_TRUE(origin.allFinite());
+}
+
+TEST(VirtualScan, PresetNamesAndAnUnknownOne) {
+  EXPECT_EQ(virtual_scan_preset("farthest")->method, VirtualScanMethod::kFarthest);
+  EXPECT_NEAR(virtual_scan_preset("slice")->max_z_m, 0.6, 1e-12);
+  const auto bad = virtual_scan_preset("median");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("median"), std::string::npos);
+}
+
+TEST(VirtualScan, EmptyCloudGivesAnEmptyScanAtTheOrigin) {
+  Cloud c;
+  c.origin.translation = {1.0, 2.0, 0.0};
+  Scan2 s;
+  s.points.resize(3);
+  make_virtual_scan(c, VirtualScanConfig{}, s);
+  EXPECT_TRUE(s.points.empty());
+  EXPECT_NEAR(s.odometry.x, 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace yawscan::core::map2d
