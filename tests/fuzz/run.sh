@@ -3,7 +3,7 @@
 # seed; a crash, leak or sanitizer report fails the run. Usage: run.sh FUZZ_BUILD_DIR [SECONDS];
 # run.sh --list prints the targets' CMake names.
 set -euo pipefail
-targets="config control lms gpio can stream world cloud truth session"
+targets="config control lms gpio can stream world cloud truth session carmen line_map"
 if [ "${1:-}" = "--list" ]; then  # the CMake targets, for the build step
   for t in $targets; do printf '%s_fuzz ' "$t"; done
   echo
