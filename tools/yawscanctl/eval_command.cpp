@@ -1,18 +1,26 @@
-// yawscanctl eval cloud: scores 3D clouds against the simulator's ground truth (tools/eval): the
-// distance of their points to the true surfaces as made, uncompensated and rotation-only.
+// yawscanctl eval cloud | map2d: scores results against the simulator's ground truth (tools/eval):
+// 3D clouds by the distance of their points to the true surfaces (as made, uncompensated and
+// rotation-only), 2D line maps by coverage of the true walls, spurious length, endpoint and path
+// errors and the NEES of the final pose.
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "commands.hpp"
 #include "yawscan/drivers/cloud_files.hpp"
+#include "yawscan/drivers/file_io.hpp"
+#include "yawscan/drivers/map2d/line_map_files.hpp"
 #include "yawscan/eval/cloud_eval.hpp"
+#include "yawscan/eval/map2d_eval.hpp"
 #include "yawscan/eval/truth_files.hpp"
 
 namespace yawscan::tools {
@@ -34,7 +42,8 @@ core::Expected<core::Cloud> load_cloud(const std::string& path) {
 // One block of `key: value` lines (text) or one object (JSON) per cloud and for the total.
 class Report {
  public:
-  explicit Report(bool json) : json_(json) {}
+  // Booleans print as yes / no (or true / false with `true_false`); JSON has them as booleans.
+  explicit Report(bool json, bool true_false = false) : json_(json), true_false_(true_false) {}
 
   void add(const std::string& key, const std::string& value) {
     if (json_) {
@@ -54,7 +63,8 @@ class Report {
     if (json_) {
       object_[key] = value;
     } else {
-      std::printf("%s: %s\n", key.c_str(), value ? "yes" : "no");
+      std::printf("%s: %s\n", key.c_str(),
+                  true_false_ ? (value ? "true" : "false") : (value ? "yes" : "no"));
     }
   }
   void add_number(const std::string& key, std::optional<double> value) {  // nullopt: n/a
@@ -70,6 +80,7 @@ class Report {
 
  private:
   bool json_;
+  bool true_false_;
   nlohmann::ordered_json object_ = nlohmann::ordered_json::object();
 };
 
@@ -147,6 +158,58 @@ int run_eval_cloud(const EvalCloudOptions& o) {
   return failed ? kFailure : kOk;
 }
 
+struct EvalMap2dOptions {
+  std::string truth;
+  std::string map;
+  bool json = false;
+  bool no_anchor = false;
+  eval::Map2dEvalConfig config;
+  double height_m = std::numeric_limits<double>::quiet_NaN();  // NaN: not given
+};
+
+core::Expected<core::map2d::LineMap> load_line_map(const std::string& path) {
+  auto text = drivers::read_file(path);
+  if (!text) return tl::unexpected(text.error());
+  auto file = drivers::map2d::parse_line_map_json(*text, path);
+  if (!file) return tl::unexpected(file.error());
+  return std::move(file->map);
+}
+
+int run_eval_map2d(const EvalMap2dOptions& o) {
+  const auto fail = [](const std::string& why) {
+    std::fprintf(stderr, "yawscanctl eval map2d: %s\n", why.c_str());
+    return kFailure;
+  };
+  auto truth = eval::load_map2d_truth(o.truth);
+  if (!truth) return fail(truth.error().message);
+  auto map = load_line_map(o.map);
+  if (!map) return fail(map.error().message);
+
+  eval::Map2dEvalConfig config = o.config;
+  config.anchor = !o.no_anchor;
+  if (std::isfinite(o.height_m)) config.scan_height_m = o.height_m;
+  const eval::Map2dEvaluator evaluator(std::move(*truth), config);
+  auto e = evaluator.evaluate(*map);
+  if (!e) return fail(o.map + ": " + e.error().message);
+
+  Report r(o.json, /*true_false=*/true);
+  r.add("map", o.map);
+  for (const eval::Map2dReportItem& item : eval::map2d_report(*e)) {
+    std::visit(
+        [&](const auto& v) {
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, std::optional<double>>) {
+            r.add_number(item.key, v);
+          } else {
+            r.add(item.key, v);
+          }
+        },
+        item.value);
+  }
+  if (o.json) std::printf("%s\n", r.take().dump(1).c_str());
+  return kOk;
+}
+
 }  // namespace
 
 void add_eval_commands(CLI::App& app, Action& action) {
@@ -166,6 +229,37 @@ void add_eval_commands(CLI::App& app, Action& action) {
   c->add_option("CLOUD", opts.clouds, "cloud files (formats as drivers/cloud_files.hpp reads)")
       ->required();
   c->callback([&action] { action = [] { return run_eval_cloud(opts); }; });
+
+  static EvalMap2dOptions map_opts;
+  CLI::App* m = ev->add_subcommand(
+      "map2d",
+      "a 2D line map against the true walls: coverage, spurious length, endpoint and path "
+      "errors, NEES");
+  m->add_option("--truth", map_opts.truth,
+                "the simulator's OUT/ground_truth folder (walls.json, trajectory.csv)")
+      ->required();
+  m->add_flag("--json", map_opts.json, "one JSON object with the same keys");
+  m->add_flag("--no-anchor", map_opts.no_anchor,
+              "score the map and path as stored (default: move them so that the first path pose "
+              "is the true one)");
+  m->add_option("--max-range", map_opts.config.max_range_m,
+                "metres: wall farther than this from every true pose is not observable")
+      ->default_val(map_opts.config.max_range_m)
+      ->check(CLI::Range(0.01, 1000.0));
+  m->add_option("--tolerance-m", map_opts.config.tolerance_m,
+                "coverage: a wall sample this close (perpendicular) to a map segment is covered")
+      ->default_val(map_opts.config.tolerance_m)
+      ->check(CLI::Range(0.0, 10.0));
+  m->add_option("--tolerance-deg", map_opts.config.tolerance_deg,
+                "coverage: ... if the segment is at most this many degrees off the wall")
+      ->default_val(map_opts.config.tolerance_deg)
+      ->check(CLI::Range(0.0, 90.0));
+  m->add_option("--height-m", map_opts.height_m,
+                "the walls as cut at this height (a horizontal scan's): openings are gaps only "
+                "where open at it, walls not reaching it are left out (default: every wall, "
+                "every opening a gap)");
+  m->add_option("MAP", map_opts.map, "the line map JSON (yawscanctl map2d's map.json)")->required();
+  m->callback([&action] { action = [] { return run_eval_map2d(map_opts); }; });
 }
 
 }  // namespace yawscan::tools
