@@ -185,3 +185,21 @@ stream:
   send_buffer_kib: 0        # SO_SNDBUF per client; 0 = the kernel's default
   ring_capacity: 65536      # points and markers from the assembler (~4.8 s)
   priority: 20              # the streamer's SCHED_FIFO priority (0 = normal scheduling)
+
+# 2D line mapping while driving (docs/config.md "map2d", docs/map2d.md).
+map2d:
+  enabled: false
+  out_dir: ""               # map.json, map.svg, map.png here; empty = only in `status`
+  virtual_scan: farthest    # farthest (paper 001); nearest, slice: the baselines
+  min_z_m: 0.3              # height band above the base origin: above steps,
+  max_z_m: 2.2              # below ceilings seen through doors
+  min_range_m: 0.4
+  max_range_m: 25.0
+  sigma_range_m: 0.015
+  sigma_bearing_deg: 0.25
+  sigma_motion_m: 0.01
+  wheelbase_m: 0.0          # 0 = base.track_m
+  wheel_noise_m2_per_m: 0.00025
+  write_period_s: 10        # 0 = only when the daemon stops
+  overlay_scans: true
+  queue: 8

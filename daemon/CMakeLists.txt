@@ -10,6 +10,7 @@ yawscan_library(yawscan_daemon
     src/session_replay.cpp src/stream_server.cpp src/stream_fanout.cpp src/rt/event_bell.cpp
     src/servo_link.cpp
     src/control_commands.cpp src/control_requests.cpp src/counters.cpp
+    src/map_builder.cpp src/mapper.cpp
   PUBLIC_DEPS yawscan_core yawscan_drivers yawscan_config readerwriterqueue nlohmann_json::nlohmann_json
               spdlog::spdlog Threads::Threads
   PRIVATE_DEPS PkgConfig::SYSTEMD yaml-cpp)

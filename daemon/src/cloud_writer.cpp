@@ -104,6 +104,7 @@ void CloudWriter::write(core::Cloud* cloud) {
     latest_ = *cloud;
     has_latest_ = true;
   }
+  if (observer_) observer_(*cloud);
   pool_.release(cloud);
 }
 

@@ -124,6 +124,13 @@ bool Daemon::start() {
       spdlog::error("stream: {}; running on without the point stream", stream_error_);
     }
   }
+  if (config_.map2d.enabled) {
+    mapper_ = std::make_unique<Mapper>(config_);
+    mapper_->start();
+    spdlog::info("map2d: {} virtual scans, map in {}",
+                 config::name_of(config::kVirtualScanNames, config_.map2d.virtual_scan),
+                 config_.map2d.out_dir.empty() ? "memory only" : config_.map2d.out_dir);
+  }
   start_pipeline();
 
   ControlServer::Options opts{config_.daemon.control_socket,
@@ -202,6 +209,7 @@ void Daemon::start_pipeline() {
       AssemblerOutputs{d.clouds.get(), streamer_ ? &streamer_->ring() : nullptr,
                        streamer_ ? &streamer_->bell() : nullptr, d.recorder.get()});
   d.assembler->set_paused(paused);
+  if (mapper_) d.writer->set_observer([m = mapper_.get()](const core::Cloud& c) { m->take(c); });
   d.writer->start();
   if (d.recorder) d.recorder->start();
   for (const auto& [name, spec] : thread_list(config_.threads)) {
@@ -488,6 +496,8 @@ int Daemon::run() {
   stage = "pipeline";
   const bool clean =
       stop_pipeline(std::chrono::milliseconds(config_.daemon.stop_timeout_ms), &stage);
+  stage = "2D map";
+  if (mapper_) mapper_->stop();  // the last scans integrated, the map files written
   stage = "point stream";
   if (streamer_) streamer_->stop();
   stage = "log drain";
@@ -614,6 +624,7 @@ nlohmann::json Daemon::status_json() {
   }
   nlohmann::json clouds = devices_.writer ? devices_.writer->status() : nullptr;
   nlohmann::json recording = devices_.recorder ? devices_.recorder->status() : nullptr;
+  nlohmann::json map2d = mapper_ ? mapper_->status() : nullptr;
   nlohmann::json watchdog = {{"enabled", notifier_.watchdog_interval().has_value()},
                              {"sent", notifier_.watchdog_sent()},
                              {"stalled", stalled_}};
@@ -644,6 +655,7 @@ nlohmann::json Daemon::status_json() {
       {"clouds", clouds},
       {"recording", recording},
       {"stream", stream},
+      {"map2d", map2d},
       {"rings", rings},
       {"log", {{"dropped", log_dropped}}},
   };

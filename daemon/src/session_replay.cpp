@@ -44,6 +44,7 @@ core::Expected<void> replay_once(SessionReader& reader, const config::YawscanCon
                  static_cast<std::size_t>(config.clouds.max_points),
                  static_cast<std::size_t>(config.clouds.max_lines));
   CloudWriter writer(config.clouds, pool);
+  if (options.on_cloud) writer.set_observer(options.on_cloud);
   AssemblerInputs in{&rings.lines, &rings.drive,   &rings.index, &rings.wheels,
                      &rings.gyro,  &rings.incline, nullptr};
   SpscRing<StreamItem>* stream = server != nullptr ? &server->ring() : nullptr;
@@ -177,14 +178,16 @@ core::Expected<ReplayResult> replay_session(const std::string& path, const Repla
       }
     }
   }
+  if (!options.write_clouds) config.clouds.out_dir.clear();
   ReplayResult result;
   result.out_dir = config.clouds.out_dir;
-  if (config.clouds.out_dir.empty() && options.serve.empty()) {
+  if (config.clouds.out_dir.empty() && options.serve.empty() && options.write_clouds) {
     return core::make_error(core::ErrorCode::kInvalidArgument,
                             "the recording wrote no clouds (clouds.out_dir was empty): give --out");
   }
   auto server = serve_stream(config, options);
   if (!server) return tl::unexpected(server.error());
+  if (options.on_config) options.on_config(config);
   const core::MonoTime t0 = drivers::mono_now();
   core::MonoTime first{}, last{};
   for (int round = 0; round < std::max(options.repeat, 1); ++round) {
@@ -207,6 +210,7 @@ core::Expected<ReplayResult> replay_session(const std::string& path, const Repla
   result.session_s = std::max(options.repeat, 1) * core::to_seconds(last - first);
   result.replay_s = core::to_seconds(drivers::mono_now() - t0);
   std::error_code ec;
+  if (result.out_dir.empty()) return result;
   for (const auto& entry : std::filesystem::directory_iterator(result.out_dir, ec)) {
     if (entry.path().filename().string().rfind("scan", 0) == 0) {
       result.files.push_back(entry.path().string());

@@ -53,3 +53,10 @@ yawscan_test(stream_hil_tests
   SOURCES process.cpp stream_hil_test.cpp
   LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil LOCK simulated_world)
 add_dependencies(stream_hil_tests yawscand yawscanctl yawscan-sim)
+
+# 2D mapping while driving: the daemon's mapper on yawscan-sim's box world, scored by `eval
+# map2d`, and the same map from the session replayed by `yawscanctl map2d --session`.
+yawscan_test(map2d_hil_tests
+  SOURCES process.cpp map2d_hil_test.cpp
+  LIBS yawscan_drivers nlohmann_json::nlohmann_json LABEL hil LOCK simulated_world)
+add_dependencies(map2d_hil_tests yawscand yawscanctl yawscan-sim)

@@ -29,6 +29,16 @@ inline nlohmann::json first_json_line(const std::string& path) {
   return nullptr;
 }
 
+// The last complete JSON line of a file that a process appends to (null while there is none).
+inline nlohmann::json last_json_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.front() == '{' && line.back() == '}') last = line;
+  }
+  return last.empty() ? nlohmann::json(nullptr) : nlohmann::json::parse(last, nullptr, false);
+}
+
 // A number at a JSON pointer, or -1 when it is not there.
 inline double number_at(const nlohmann::json& j, const std::string& pointer) {
   const nlohmann::json::json_pointer p(pointer);

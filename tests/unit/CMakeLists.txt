@@ -5,6 +5,8 @@ yawscan_test(core_unit_tests
           core/pose_buffer_test.cpp core/angle_history_test.cpp
           core/move_compensation_test.cpp core/scan_builder_test.cpp
           core/cloud_formats_test.cpp core/shadow_filter_test.cpp
+          core/virtual_scan_test.cpp core/line_extraction_test.cpp core/odometry_model_test.cpp
+          core/line_slam_test.cpp
   LIBS yawscan_core LABEL unit)
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests
@@ -15,6 +17,7 @@ if(NOT YAWSCAN_CORE_ONLY)
             drivers/can_frames_test.cpp drivers/cloud_files_test.cpp
             drivers/stream_messages_test.cpp drivers/stream_client_test.cpp
             drivers/stream_meter_test.cpp drivers/stream_recorder_test.cpp
+            drivers/carmen_log_test.cpp drivers/line_map_files_test.cpp
     LIBS yawscan_drivers LABEL unit)
   yawscan_test(config_unit_tests
     SOURCES config/loader_test.cpp config/apply_assignments_test.cpp config/shipped_config_test.cpp
@@ -28,6 +31,7 @@ if(NOT YAWSCAN_CORE_ONLY)
             daemon/session_format_test.cpp daemon/scanner_setup_test.cpp
             daemon/stream_server_test.cpp
             daemon/counters_test.cpp daemon/control_requests_test.cpp daemon/cloud_writer_test.cpp
+            daemon/map_builder_test.cpp
     LIBS yawscan_daemon LABEL pipeline)
   # Its own binary: it replaces the global operator new to count allocations.
   yawscan_test(rt_alloc_tests
@@ -50,6 +54,6 @@ if(NOT YAWSCAN_CORE_ONLY)
 endif()
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(eval_unit_tests
-    SOURCES eval/truth_files_test.cpp eval/surface_distance_test.cpp eval/cloud_eval_test.cpp
+    SOURCES eval/truth_files_test.cpp eval/surface_distance_test.cpp eval/cloud_eval_test.cpp eval/map2d_eval_test.cpp
     LIBS yawscan_eval yawscan_sim yawscan_drivers LABEL unit)
 endif()

@@ -16,6 +16,7 @@
 #include <numbers>
 #include <string>
 #include <thread>
+#include <variant>
 
 #include "child_process.hpp"
 #include "commands.hpp"
@@ -23,7 +24,9 @@
 #include "yawscan/daemon/control_protocol.hpp"
 #include "yawscan/drivers/cloud_files.hpp"
 #include "yawscan/drivers/file_io.hpp"
+#include "yawscan/drivers/map2d/line_map_files.hpp"
 #include "yawscan/eval/cloud_eval.hpp"
+#include "yawscan/eval/map2d_eval.hpp"
 
 namespace yawscan::tools {
 
@@ -33,15 +36,15 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 struct DemoOptions {
-  std::string world = "office";
+  std::string world;  // empty: the mode's (drive: office, map2d: bakery)
   std::string mode = "drive";
   std::string out = "yawscan-demo";
   double duration_s = 0.0;  // 0: until the route is done (at most max_s)
   double max_s = 600.0;
   std::uint32_t seed = 1;
-  std::string pattern = "yawing";
-  double speed_m_s = 0.5;    // the route driven at this speed (issue 6's figures: 0.5 m/s)
-  double turn_deg_s = 30.0;  // and turn rate (30 deg/s)
+  std::string pattern;       // empty: the mode's (drive: yawing, map2d: yawing_top)
+  double speed_m_s = 0.0;    // 0: the mode's (drive: 0.5 m/s, issue 6; map2d: 0.2 m/s)
+  double turn_deg_s = 30.0;  // the route's turn rate
   int stream_port = 0;       // the point stream's port on loopback; 0: any free one
   bool recording = true;     // record the session (sessions/)
 };
@@ -137,13 +140,67 @@ int fail(const std::string& why) {
   return kFailure;
 }
 
-int run_demo(const DemoOptions& o) {
-  if (o.mode != "drive") {
+// Scores the daemon's 2D line map against the true walls and trajectory (as `yawscanctl eval
+// map2d` does), writes map2d/eval.json and prints the figures.
+nlohmann::ordered_json evaluate_map2d(const fs::path& map_dir, const std::string& truth_dir) {
+  const std::string map_path = (map_dir / "map.json").string();
+  auto text = drivers::read_file(map_path);
+  auto truth = eval::load_map2d_truth(truth_dir);
+  if (!text || !truth) {
+    std::printf("demo: no 2D map figures (%s)\n",
+                !text ? text.error().message.c_str() : truth.error().message.c_str());
+    return nullptr;
+  }
+  auto file = drivers::map2d::parse_line_map_json(*text, map_path);
+  if (!file) {
+    std::printf("demo: no 2D map figures (%s)\n", file.error().message.c_str());
+    return nullptr;
+  }
+  const eval::Map2dEvaluator evaluator(std::move(*truth));
+  auto e = evaluator.evaluate(file->map);
+  if (!e) {
+    std::printf("demo: no 2D map figures (%s)\n", e.error().message.c_str());
+    return nullptr;
+  }
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const eval::Map2dReportItem& item : eval::map2d_report(*e)) {
+    std::visit(
+        [&](const auto& v) {
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, std::optional<double>>) {
+            j[item.key] = v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+          } else {
+            j[item.key] = v;
+          }
+        },
+        item.value);
+  }
+  (void)drivers::write_file_atomic((map_dir / "eval.json").string(), j.dump(2) + "\n");
+  std::printf(
+      "demo: 2D line map: %zu features, %.1f m of segments; true walls mapped within 3 cm / 2 deg: "
+      "%.3f of %.1f m observable; spurious %.3f\n",
+      e->features, e->map_length_m, e->coverage, e->observable_length_m, e->spurious);
+  std::printf(
+      "demo: trajectory RMS %.3f m with SLAM, %.3f m by odometry alone; final pose NEES %s "
+      "(95%% bound %.2f: %s)\n",
+      e->slam.rms_m, e->odometry.rms_m,
+      e->final_nees ? std::to_string(*e->final_nees).c_str() : "n/a", eval::kNees95Bound3Dof,
+      e->consistent ? "consistent" : "NOT consistent");
+  return j;
+}
+
+int run_demo(DemoOptions o) {
+  const bool map2d = o.mode == "map2d";
+  if (o.mode == "reconstruct") {
     std::fprintf(stderr,
-                 "yawscanctl demo: mode '%s' arrives with the %s issue; 'drive' runs today\n",
-                 o.mode.c_str(), o.mode == "map2d" ? "2D mapping" : "autonomous reconstruction");
+                 "yawscanctl demo: mode 'reconstruct' arrives with the autonomous reconstruction "
+                 "issue; 'drive' and 'map2d' run today\n");
     return kUsage;
   }
+  if (o.world.empty()) o.world = map2d ? "bakery" : "office";
+  if (o.pattern.empty()) o.pattern = map2d ? "yawing_top" : "yawing";
+  if (!(o.speed_m_s > 0.0)) o.speed_m_s = map2d ? 0.2 : 0.5;
+  if (map2d) o.max_s = 1500.0;  // the bakery route at 0.2 m/s takes ~11 min
   const fs::path out = fs::absolute(o.out);
   std::error_code ec;
   fs::create_directories(out / "run", ec);
@@ -223,8 +280,13 @@ int run_demo(const DemoOptions& o) {
   c.base.initial_x_m = num(endpoints, nlohmann::json::json_pointer("/start/x_m"));
   c.base.initial_y_m = num(endpoints, nlohmann::json::json_pointer("/start/y_m"));
   c.base.initial_yaw_deg = num(endpoints, nlohmann::json::json_pointer("/start/yaw_deg"));
-  c.clouds.out_dir = (out / "clouds").string();
-  c.clouds.formats = {config::CloudFormatName::kPly, config::CloudFormatName::k3dtk};
+  if (map2d) {  // the map, not the clouds (a session replay makes them again if wanted)
+    c.map2d.enabled = true;
+    c.map2d.out_dir = (out / "map2d").string();
+  } else {
+    c.clouds.out_dir = (out / "clouds").string();
+    c.clouds.formats = {config::CloudFormatName::kPly, config::CloudFormatName::k3dtk};
+  }
   c.recording.enabled = o.recording;
   c.recording.dir = (out / "sessions").string();
   c.stream.port = o.stream_port;
@@ -288,7 +350,7 @@ int run_demo(const DemoOptions& o) {
     if (++tick % 4 == 0) {
       std::printf(
           "demo: %5.0f s  route %3.0f%%  LMS lines %6.0f  drive %5.1f deg/s (%s)  "
-          "odometry %.2f m driven  3D scans %.0f\n",
+          "odometry %.2f m driven  3D scans %.0f%s\n",
           t, 100.0 * num(truth, P("/route/progress")), num(status, P("/devices/lms/scans")),
           num(status, P("/assembler/drive/speed_deg_s")),
           status.contains(P("/assembler/drive/clock/locked")) &&
@@ -296,7 +358,11 @@ int run_demo(const DemoOptions& o) {
               ? "clock locked"
               : "aligning clock",
           num(status, P("/assembler/odometry/distance_m")),
-          num(status, P("/assembler/scans/scans")));
+          num(status, P("/assembler/scans/scans")),
+          map2d ? ("  map features " +
+                   std::to_string(static_cast<long>(num(status, P("/map2d/features")))))
+                      .c_str()
+                : "");
       std::fflush(stdout);
     }
     const bool route_done = truth.contains(P("/route/done")) && truth[P("/route/done")] == true;
@@ -329,11 +395,15 @@ int run_demo(const DemoOptions& o) {
       {"daemon_exit", daemon_exit ? nlohmann::json(*daemon_exit) : nlohmann::json(nullptr)},
       {"simulator_exit", sim_exit ? nlohmann::json(*sim_exit) : nlohmann::json(nullptr)},
   };
-  const nlohmann::json accuracy =
-      evaluate_clouds(out / "clouds", endpoints.value("ground_truth", ""));
-  summary["accuracy"] = accuracy.is_null() ? nlohmann::json(nullptr) : accuracy["total"];
-  if (!accuracy.is_null()) {
-    (void)drivers::write_file_atomic((out / "accuracy.json").string(), accuracy.dump(2) + "\n");
+  if (map2d) {
+    summary["map2d"] = evaluate_map2d(out / "map2d", endpoints.value("ground_truth", ""));
+  } else {
+    const nlohmann::json accuracy =
+        evaluate_clouds(out / "clouds", endpoints.value("ground_truth", ""));
+    summary["accuracy"] = accuracy.is_null() ? nlohmann::json(nullptr) : accuracy["total"];
+    if (!accuracy.is_null()) {
+      (void)drivers::write_file_atomic((out / "accuracy.json").string(), accuracy.dump(2) + "\n");
+    }
   }
   (void)drivers::write_file_atomic((out / "summary.json").string(), summary.dump(2) + "\n");
   std::printf(
@@ -342,10 +412,13 @@ int run_demo(const DemoOptions& o) {
       num(truth, P("/t_s")), num(status, P("/devices/lms/scans")),
       num(status, P("/assembler/odometry/distance_m")), std::hypot(ex, ey));
   std::printf(
-      "demo: results in %s: clouds/ (scanNNN.ply, .3d, .pose), accuracy.json, sessions/ (for "
-      "`yawscanctl replay`), summary.json, status.json, telemetry.csv, yawscand.yaml, "
-      "yawscand.log, sim.jsonl; ground truth in %s\n",
-      out.c_str(), endpoints.value("ground_truth", "?").c_str());
+      "demo: results in %s: %s, sessions/ (for `yawscanctl replay` and `map2d --session`), "
+      "summary.json, status.json, telemetry.csv, yawscand.yaml, yawscand.log, sim.jsonl; ground "
+      "truth in %s\n",
+      out.c_str(),
+      map2d ? "map2d/ (map.json, map.svg, map.png, eval.json)"
+            : "clouds/ (scanNNN.ply, .3d, .pose), accuracy.json",
+      endpoints.value("ground_truth", "?").c_str());
   const bool ok = daemon_exit == 0 && sim_exit == 0 && !g_interrupted;
   return ok ? kOk : kFailure;
 }
@@ -357,8 +430,8 @@ void add_demo_command(CLI::App& app, Action& action) {
   CLI::App* demo = app.add_subcommand(
       "demo", "run the product on the simulated robot: yawscan-sim and yawscand, one command");
   demo->add_option("--world", opts.world,
-                   "a shipped world (box, corridor, office, bakery) or a file")
-      ->capture_default_str();
+                   "a shipped world (box, corridor, office, bakery) or a file (default: office; "
+                   "bakery for map2d)");
   demo->add_option("--mode", opts.mode, "drive (scan while driving the route); map2d, reconstruct")
       ->check(CLI::IsMember({"drive", "map2d", "reconstruct"}))
       ->capture_default_str();
@@ -366,8 +439,9 @@ void add_demo_command(CLI::App& app, Action& action) {
   demo->add_option("--duration", opts.duration_s,
                    "stop after S seconds (default: the route's end)");
   demo->add_option("--seed", opts.seed, "the simulator's seed")->capture_default_str();
-  demo->add_option("--speed", opts.speed_m_s, "drive the route at this speed (m/s)")
-      ->capture_default_str();
+  demo->add_option("--speed", opts.speed_m_s,
+                   "drive the route at this speed (m/s; default 0.5, map2d 0.2: a virtual scan "
+                   "every ~0.5 m)");
   demo->add_option("--turn-rate", opts.turn_deg_s, "turn at this rate on the route (deg/s)")
       ->capture_default_str();
   demo->add_flag("!--no-recording", opts.recording,
@@ -377,9 +451,9 @@ void add_demo_command(CLI::App& app, Action& action) {
                    "`stream: HOST:PORT`)")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
-  demo->add_option("--pattern", opts.pattern, "yawing (360 deg scans) or yawing_top (180 deg)")
-      ->check(CLI::IsMember({"yawing", "yawing_top"}))
-      ->capture_default_str();
+  demo->add_option("--pattern", opts.pattern,
+                   "yawing (360 deg scans; the default) or yawing_top (180 deg; map2d's default)")
+      ->check(CLI::IsMember({"yawing", "yawing_top"}));
   demo->callback([&action] { action = [] { return run_demo(opts); }; });
 }
 

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   add_demo_command(app, action);
   add_replay_command(app, action);
   add_eval_commands(app, action);
+  add_map2d_command(app, action);
   add_record_command(app, action);
   add_stream_commands(app, action);
   add_scan_commands(app, action);

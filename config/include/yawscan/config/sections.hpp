@@ -478,6 +478,51 @@ struct RecordingConfig {
   }
 };
 
+enum class VirtualScanName { kFarthest, kNearest, kSlice };
+inline constexpr EnumNames<VirtualScanName, 3> kVirtualScanNames{
+    {{"farthest", VirtualScanName::kFarthest},
+     {"nearest", VirtualScanName::kNearest},
+     {"slice", VirtualScanName::kSlice}}};
+constexpr const auto& enum_names(VirtualScanName) { return kVirtualScanNames; }
+
+// 2D mapping while driving (paper 001; docs/map2d.md): a virtual 2D scan from every finished 3D
+// scan, line segments, the line-feature EKF SLAM, and the map on disk.
+struct Map2dConfig {
+  bool enabled = false;
+  std::string out_dir;  // empty: the map is kept in memory only (`yawscanctl status`)
+  VirtualScanName virtual_scan = VirtualScanName::kFarthest;  // nearest, slice: the baselines
+  double min_z_m = 0.3;      // height band above the base origin the virtual scan keeps: above
+  double max_z_m = 2.2;      // steps between rooms, below ceilings seen through doors
+  double min_range_m = 0.4;  // horizontal range window
+  double max_range_m = 25.0;
+  double sigma_range_m = 0.015;           // point noise: along the ray,
+  double sigma_bearing_deg = 0.25;        // across it,
+  double sigma_motion_m = 0.01;           // and the move compensation's residual
+  double wheelbase_m = 0.0;               // the odometry model's; 0: base.track_m
+  double wheel_noise_m2_per_m = 0.00025;  // variance of each wheel's travel per metre travelled
+  int write_period_s = 10;  // the map files are rewritten this often while it grows; 0: at the end
+  bool overlay_scans = true;  // the virtual scans drawn in map.svg / map.png
+  int queue = 8;              // virtual scans waiting for the SLAM; full: the oldest dropped
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled);
+    v.field("out_dir", out_dir, OptionalAbsolutePath{});
+    v.field("virtual_scan", virtual_scan);
+    v.field("min_z_m", min_z_m, Range<double>{-5.0, 20.0});
+    v.field("max_z_m", max_z_m, Range<double>{-5.0, 20.0});
+    v.field("min_range_m", min_range_m, Range<double>{0.0, 80.0});
+    v.field("max_range_m", max_range_m, Range<double>{0.1, 200.0});
+    v.field("sigma_range_m", sigma_range_m, Range<double>{1e-4, 1.0});
+    v.field("sigma_bearing_deg", sigma_bearing_deg, Range<double>{1e-3, 10.0});
+    v.field("sigma_motion_m", sigma_motion_m, Range<double>{0.0, 1.0});
+    v.field("wheelbase_m", wheelbase_m, Range<double>{0.0, 10.0});
+    v.field("wheel_noise_m2_per_m", wheel_noise_m2_per_m, Range<double>{1e-8, 1.0});
+    v.field("write_period_s", write_period_s, Range<int>{0, 86400});
+    v.field("overlay_scans", overlay_scans);
+    v.field("queue", queue, Range<int>{1, 1024});
+  }
+};
+
 struct YawscanConfig {
   DaemonConfig daemon;
   LogConfig log;
@@ -494,6 +539,7 @@ struct YawscanConfig {
   CloudsConfig clouds;
   RecordingConfig recording;
   StreamConfig stream;
+  Map2dConfig map2d;
 
   template <class V>
   void visit(V& v) {
@@ -512,6 +558,7 @@ struct YawscanConfig {
     v.field("clouds", clouds);
     v.field("recording", recording);
     v.field("stream", stream);
+    v.field("map2d", map2d);
   }
 };
 

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -34,6 +35,11 @@ class CloudWriter {
   CloudWriter(const config::CloudsConfig& config, CloudPool& pool);
   ~CloudWriter();
 
+  // Called on the writer's thread with every finished scan before it goes back to the pool (the
+  // 2D mapper takes its virtual scan here). Set before start(); it must not keep the reference.
+  using Observer = std::function<void(const core::Cloud&)>;
+  void set_observer(Observer observer) { observer_ = std::move(observer); }
+
   void start();
   void stop();  // writes what is queued first
   // Writes everything queued now, on the caller's thread (replay, and stop()).
@@ -59,6 +65,7 @@ class CloudWriter {
   config::CloudsConfig config_;
   std::vector<core::formats::CloudFormat> formats_;
   CloudPool& pool_;
+  Observer observer_;
   std::atomic<bool> running_{false};
   std::thread thread_;
   std::mutex write_mutex_;  // one writer at a time (the thread, or drain() on stop)

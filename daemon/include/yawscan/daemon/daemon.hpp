@@ -23,6 +23,7 @@
 #include "yawscan/daemon/gpio_link.hpp"
 #include "yawscan/daemon/heartbeat_monitor.hpp"
 #include "yawscan/daemon/lms_link.hpp"
+#include "yawscan/daemon/mapper.hpp"
 #include "yawscan/daemon/notifier.hpp"
 #include "yawscan/daemon/rt/log_drain.hpp"
 #include "yawscan/daemon/rt/rt_thread.hpp"
@@ -105,6 +106,8 @@ class Daemon {
   // reloads); the assembler of each pipeline pushes into its ring.
   std::unique_ptr<StreamServer> streamer_;
   std::string stream_error_;
+  // The 2D line map (map2d.enabled): it outlives the pipeline too (a reload keeps the map).
+  std::unique_ptr<Mapper> mapper_;
   // The devices and the assembler; they live as long as the pipeline's threads (start_pipeline).
   struct Devices {
     std::unique_ptr<Doorbell> lines_ready;  // lms_rx rings the assembler (outlives both)

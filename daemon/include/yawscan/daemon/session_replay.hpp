@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "yawscan/config/sections.hpp"
+#include "yawscan/core/cloud.hpp"
 #include "yawscan/core/error.hpp"
 #include "yawscan/core/formats/cloud_format.hpp"
 
@@ -27,8 +29,13 @@ struct ReplayOptions {
   int wait_clients = 0;  // start only once this many clients subscribed
   std::chrono::seconds wait_timeout{60};
   std::function<void(const std::string& endpoint)> on_listening;  // e.g. print `stream: ...`
-  double speed = 0.0;  // 0: as fast as the machine goes; 1: real time; 10: ten times faster
-  int repeat = 1;      // replay the session this many times (a fresh assembler each time)
+  double speed = 0.0;        // 0: as fast as the machine goes; 1: real time; 10: ten times faster
+  int repeat = 1;            // replay the session this many times (a fresh assembler each time)
+  bool write_clouds = true;  // false: no cloud files, whatever the recording's clouds.out_dir
+  // The recording's configuration (with `assignments` applied), once before the first record.
+  std::function<void(const config::YawscanConfig&)> on_config;
+  // Every finished scan, as the daemon's cloud writer hands it to the 2D mapper.
+  std::function<void(const core::Cloud&)> on_cloud;
 };
 
 struct ReplayResult {

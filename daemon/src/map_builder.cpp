@@ -1,0 +1,86 @@
+// MapBuilder (see header).
+#include "yawscan/daemon/map_builder.hpp"
+
+#include <numbers>
+
+namespace yawscan::daemon {
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+core::map2d::VirtualScanConfig virtual_scan_config(const config::Map2dConfig& m) {
+  core::map2d::VirtualScanConfig v;
+  v.min_z_m = m.min_z_m;
+  v.max_z_m = m.max_z_m;
+  v.min_range_m = m.min_range_m;
+  v.max_range_m = m.max_range_m;
+  v.sigma_range_m = m.sigma_range_m;
+  v.sigma_bearing_rad = m.sigma_bearing_deg * std::numbers::pi / 180.0;
+  v.sigma_motion_m = m.sigma_motion_m;
+  switch (m.virtual_scan) {
+    case config::VirtualScanName::kFarthest:
+      return v;
+    case config::VirtualScanName::kNearest:
+      return core::map2d::nearest_config(v);
+    case config::VirtualScanName::kSlice:
+      return core::map2d::slice_config(v);
+  }
+  return v;
+}
+
+}  // namespace
+
+MapBuilderOptions map_builder_options(const config::YawscanConfig& config) {
+  const config::Map2dConfig& m = config.map2d;
+  MapBuilderOptions o;
+  o.virtual_scan = virtual_scan_config(m);
+  o.lines.circular = true;  // virtual scans are 360 deg
+  o.slam.odometry.wheelbase_m = m.wheelbase_m > 0.0 ? m.wheelbase_m : config.base.track_m;
+  o.slam.odometry.k_left = m.wheel_noise_m2_per_m;
+  o.slam.odometry.k_right = m.wheel_noise_m2_per_m;
+  o.keep_scans = m.overlay_scans;
+  return o;
+}
+
+MapBuilder::MapBuilder(MapBuilderOptions options)
+    : options_(std::move(options)), slam_(options_.slam) {}
+
+MapStep MapBuilder::add_cloud(const core::Cloud& cloud) {
+  const auto t0 = std::chrono::steady_clock::now();
+  core::map2d::make_virtual_scan(cloud, options_.virtual_scan, scratch_);
+  track_.clear();
+  for (const core::StampedPose& p : cloud.track) track_.push_back(core::map2d::planar(p));
+  const double virtual_ms = ms_since(t0);
+  MapStep step = add_scan(scratch_, track_);
+  step.extract_ms += virtual_ms;
+  return step;
+}
+
+MapStep MapBuilder::add_scan(const core::map2d::Scan2& scan,
+                             std::span<const core::map2d::Pose2> odometry) {
+  MapStep step;
+  step.scan = scan.index;
+  step.points = scan.points.size();
+  auto t0 = std::chrono::steady_clock::now();
+  const std::vector<core::map2d::LineSegment> segments =
+      core::map2d::extract_lines(scan.points, options_.lines);
+  step.segments = segments.size();
+  step.extract_ms = ms_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  for (const core::map2d::Pose2& p : odometry) slam_.predict_to(p);
+  slam_.predict_to(scan.odometry);
+  const auto report = slam_.observe(scan.index, scan.time, segments);
+  step.slam_ms = ms_since(t0);
+  step.matched = report.matched;
+  step.added = report.added;
+  step.rejected = report.rejected;
+  if (options_.keep_scans) scans_.push_back(scan);
+  ++added_;
+  max_step_ms_ = std::max(max_step_ms_, step.extract_ms + step.slam_ms);
+  return step;
+}
+
+}  // namespace yawscan::daemon

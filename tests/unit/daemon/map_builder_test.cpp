@@ -1,0 +1,85 @@
+// MapBuilder: the 2D mapping path from synthetic 3D scans of a room (tests/unit/core/
+// synthetic_room.hpp) taken while the robot moves: virtual scans, segments, SLAM steps.
+#include "yawscan/daemon/map_builder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "../core/synthetic_room.hpp"
+
+namespace yawscan::daemon {
+namespace {
+
+using core::map2d::Pose2;
+
+// Distance of a world point to the room's nearest wall (x = 0, 10; y = 0, 8).
+double off_wall(const Eigen::Vector2d& p) { return core::test::wall_distance(p); }
+
+core::Cloud cloud_at(std::uint64_t index, double x, double y, double yaw) {
+  core::Cloud c =
+      core::test::scan_room(core::ScanPattern::kYawingTop, x, y, yaw, index,
+                            1'000'000'000 + static_cast<std::int64_t>(index) * 2'400'000'000);
+  // A pose track from the previous scan's pose to this one, one per line (as the daemon's).
+  return c;
+}
+
+TEST(MapBuilder, ScansWhileDrivingMapTheRoomsWalls) {
+  // From 2 to 3.75 m east: the east wall stays visible above the table (in the height band) from
+  // everywhere on the way; closer to the table it would hide the wall (and be the farthest point).
+  MapBuilder builder(MapBuilderOptions{});
+  for (std::uint64_t k = 0; k < 8; ++k) {
+    const double x = 2.0 + 0.25 * static_cast<double>(k);
+    const MapStep step = builder.add_cloud(cloud_at(k, x, 4.0, 0.05 * static_cast<double>(k)));
+    EXPECT_EQ(step.scan, k);
+    EXPECT_EQ(step.points, 360u);
+    EXPECT_GE(step.segments, 4u) << "scan " << k;
+  }
+  const core::map2d::LineMap& map = builder.map();
+  ASSERT_EQ(map.path.size(), 8u);
+  EXPECT_EQ(builder.scans().size(), 8u);
+  EXPECT_NEAR(map.path.back().estimate.x, 3.75, 0.02);
+  EXPECT_NEAR(map.path.back().estimate.y, 4.0, 0.02);
+  // Four walls (the table hides nothing from the farthest-point scan); each feature on a wall.
+  ASSERT_GE(map.features.size(), 4u);
+  double length = 0.0;
+  for (const auto& f : map.features) {
+    EXPECT_LT(off_wall(f.end0()), 0.03) << f.end0().transpose();
+    EXPECT_LT(off_wall(f.end1()), 0.03) << f.end1().transpose();
+    length += f.length();
+  }
+  EXPECT_GT(length, 0.8 * 36.0);  // of the 36 m of wall
+  EXPECT_GT(map.matched, 0u);
+  EXPECT_GT(builder.max_step_ms(), 0.0);
+}
+
+TEST(MapBuilder, OptionsFollowTheConfiguration) {
+  config::YawscanConfig c;
+  c.base.track_m = 0.7;
+  c.map2d.virtual_scan = config::VirtualScanName::kSlice;
+  c.map2d.wheel_noise_m2_per_m = 0.001;
+  c.map2d.overlay_scans = false;
+  MapBuilderOptions o = map_builder_options(c);
+  EXPECT_EQ(o.virtual_scan.method, core::map2d::VirtualScanMethod::kNearest);
+  EXPECT_NEAR(o.virtual_scan.min_z_m, 0.4, 1e-12);
+  EXPECT_NEAR(o.slam.odometry.wheelbase_m, 0.7, 1e-12);
+  EXPECT_NEAR(o.slam.odometry.k_left, 0.001, 1e-12);
+  EXPECT_FALSE(o.keep_scans);
+  c.map2d.wheelbase_m = 0.5;
+  EXPECT_NEAR(map_builder_options(c).slam.odometry.wheelbase_m, 0.5, 1e-12);
+}
+
+TEST(MapBuilder, AnEmptyScanIsAStepWithoutSegments) {
+  MapBuilder builder(MapBuilderOptions{});
+  core::map2d::Scan2 scan;
+  scan.index = 3;
+  scan.odometry = Pose2{1.0, 2.0, 0.3};
+  const std::vector<Pose2> odometry{{0.5, 1.0, 0.1}, {0.8, 1.5, 0.2}};
+  const MapStep step = builder.add_scan(scan, odometry);
+  EXPECT_EQ(step.segments, 0u);
+  ASSERT_EQ(builder.map().path.size(), 1u);
+  EXPECT_TRUE(builder.map().features.empty());
+}
+
+}  // namespace
+}  // namespace yawscan::daemon
