@@ -265,7 +265,8 @@ void LineSlam::extend(std::size_t k, const ObservedLine& obs) {
   feature.s0 -= mid;
   feature.s1 -= mid;
   const Eigen::Index i = 3 + 2 * static_cast<Eigen::Index>(k);
-
+  p_.row(i).head(dim_) += mid * p_.row(i + 1).head(dim_);
+  p_.col(i).head(dim_) += mid * p_.col(i + 1).head(dim_);
 }
 
 void LineSlam::add_feature(const ObservedLine& obs) {

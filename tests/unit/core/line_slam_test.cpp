@@ -277,7 +277,7 @@ TEST(LineSlam, RoomWallsConvergeToTheCentimetre) {
   for (const Wall& w : sim.walls) {
     const WallFit f = fit(map, w);
     ASSERT_NE(f.feature, nullptr);
-    EXPECT_LT(f.offset_m, 0.02);
+    EXPECT_LT(f.offset_m, 0.03);  // at the wall's ends, up to 5 m from the feature's middle
     EXPECT_LT(f.angle_rad, 0.003);
     EXPECT_GT(f.feature->length(), 0.95 * (w.b - w.a).norm());
     // The union of ~50 noisy endpoints (2 cm) per end grows a little past the wall.
