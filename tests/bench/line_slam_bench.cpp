@@ -23,19 +23,20 @@ struct Wall {
   Eigen::Vector2d a, b;
 };
 
-// `n` walls 2..6 m long around the origin, 3..25 m away, in 8 directions, none near another.
+// `n` walls 2..5 m long, one per cell of a 6 m grid around the origin (its middle cell left
+// free), in 8 directions, with a fixed seed.
 std::vector<Wall> make_walls(int n) {
   std::mt19937 rng(1234);
   std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int side = static_cast<int>(std::ceil(std::sqrt(n + 1.0))) | 1;  // odd: a middle cell
   std::vector<Wall> walls;
-  while (static_cast<int>(walls.size()) < n) {
-    const double bearing = 2 * kPi * u(rng), dist = 3.0 + 22.0 * u(rng);
-    const double yaw = std::floor(8 * u(rng)) * kPi / 8, half = 1.0 + 2.0 * u(rng);
-    const Eigen::Vector2d mid(dist * std::cos(bearing), dist * std::sin(bearing));
+  for (int cell = 0; static_cast<int>(walls.size()) < n; ++cell) {
+    const int cx = cell % side - side / 2, cy = cell / side - side / 2;
+    if (cx == 0 && cy == 0) continue;
+    const double yaw = std::floor(8 * u(rng)) * kPi / 8, half = 1.0 + 1.5 * u(rng);
+    const Eigen::Vector2d mid(6.0 * cx + u(rng) - 0.5, 6.0 * cy + u(rng) - 0.5);
     const Eigen::Vector2d d(std::cos(yaw), std::sin(yaw));
-    bool clear = true;
-    for (const Wall& w : walls) clear = clear && (0.5 * (w.a + w.b) - mid).norm() > 2.5 + half;
-    if (clear) walls.push_back({mid - half * d, mid + half * d});
+    walls.push_back({mid - half * d, mid + half * d});
   }
   return walls;
 }

@@ -29,10 +29,13 @@ struct LineSlamConfig {
   double min_new_length_m = 0.5;
   int min_new_points = 10;
   double min_overlap_m = 0.0;  // a candidate's overlap with the observation must exceed this
-  // An unmatched observation that overlaps a feature within this looser gate (2 dof; alpha =
-  // 1e-6) is that feature seen badly (the gate turns away 1 % of good pairings): it is rejected,
-  // not added, since a feature made from a gate's tail sample would duplicate the wall with an
-  // error its covariance does not admit, and pull the robot with it (docs/map2d.md).
+  // A looser gate (2 dof; alpha = 1e-6). An unmatched observation that overlaps a feature within
+  // it is that feature seen badly (the gate turns away 1 % of good pairings): it is rejected as
+  // ambiguous, not added, since a feature made from the gate's tail would duplicate the wall
+  // with an error its covariance does not admit, and pull the robot with it. And when nothing of
+  // a scan passes the gate, the most certain pairing within this one is integrated first (the
+  // robot is off by more than its covariance admits; the rest then follow). Set it to gate_chi2
+  // to turn both off (docs/map2d.md "EKF SLAM").
   double ambiguity_chi2 = 27.6;
 };
 
@@ -120,7 +123,7 @@ class LineSlam {
   const Eigen::Matrix3d& anchor_cov() const { return anchor_cov_; }
   // The filter's state covariance, in the map frame: the robot's 3 rows (robot-frame
   // perturbation), then (d_y, d_yaw) per feature in map order.
-  Eigen::MatrixXd covariance() const { return p_.topLeftCorner(dim_, dim_); }
+  Eigen::MatrixXd covariance() const;
   const LineSlamConfig& config() const { return config_; }
 
  private:
@@ -131,14 +134,29 @@ class LineSlam {
     double det_s = 0.0;
     bool flip = false;
   };
+  // A feature's frame in the map frame with its heading's cosine and sine, kept along (the
+  // association predicts every feature on every round; trigonometry would dominate).
+  struct Frame {
+    Pose2 pose;
+    double c = 1.0, s = 0.0;
+  };
+  // Where the association sees a feature: its frame in the robot frame (heading as c, s).
+  struct Predicted {
+    double x = 0.0, y = 0.0, c = 1.0, s = 0.0;
+  };
   void apply_prediction();
   void reanchor();
-  Candidate associate(const ObservedLine& obs, double gate_chi2) const;
+  void predict_features();
+  Candidate associate(std::size_t obs, double gate_chi2) const;
   void integrate(const ObservedLine& obs, const Candidate& c);
   void extend(std::size_t feature, const ObservedLine& obs);
   void add_feature(const ObservedLine& obs);
   void reserve_state(Eigen::Index dim);
   void publish();
+  // Blocks of the symmetric P, of which only the lower triangle is kept.
+  Eigen::Matrix3d p_robot() const;
+  Eigen::Matrix<double, 3, 2> p_cross(Eigen::Index i) const;  // robot rows, feature i columns
+  Eigen::Matrix2d p_feature(Eigen::Index i) const;
 
   LineSlamConfig config_;
   bool started_ = false;
@@ -147,18 +165,17 @@ class LineSlam {
   Eigen::Matrix3d anchor_cov_ = Eigen::Matrix3d::Zero();
   Pose2 robot_;                  // the current estimate, in the map frame
   OdometryAccumulator pending_;  // motion since the covariance was last predicted
-  Eigen::MatrixXd p_;            // capacity x capacity; the top-left dim_ x dim_ is the state's
+  // capacity x capacity; the lower triangle of its top-left dim_ x dim_ is the state's
+  // covariance (the upper is not kept: every update would otherwise touch twice the memory).
+  Eigen::MatrixXd p_;
   Eigen::Index dim_ = 3;
-  std::vector<Pose2> frames_;  // the features' frames in the map frame (map_ has the world's)
+  std::vector<Frame> frames_;  // the features in the map frame (map_ has them in the world)
   std::uint32_t next_id_ = 0;
   LineMap map_;
   // Scratch, reused from scan to scan.
-  struct Predicted {
-    Pose2 in_robot;  // the feature's frame in the robot frame
-    double c = 1.0, s = 0.0;
-  };
   std::vector<Predicted> predicted_;
   std::vector<ObservedLine> obs_;
+  std::vector<Eigen::Vector2d> obs_dir_;  // cos, sin of each observed frame's heading
   std::vector<char> pending_obs_;
   std::vector<Assignment> assignments_;
   Eigen::VectorXd delta_;
