@@ -37,6 +37,7 @@ GpioLink::~GpioLink() { stop(); }
 
 void GpioLink::start() {
   if (!config_.enabled || running_.exchange(true)) return;
+  connected_before_ = false;
   thread_ = std::thread([this] {
     pthread_setname_np(pthread_self(), "gpio_session");
     session();
@@ -120,6 +121,9 @@ bool GpioLink::connect() {
   index_handle_.store(*index);
   rx_chip_.store(chip_.get());
   generation_.fetch_add(1);
+  // Counted before the state says so: whoever sees "connected" sees the count too.
+  if (connected_before_) counters_.reconnects.fetch_add(1);
+  connected_before_ = true;
   state_.store(kConnected);
   if (!error_.empty()) spdlog::info("gpio: chip '{}' connected", config_.chip);
   error_.clear();
@@ -127,7 +131,6 @@ bool GpioLink::connect() {
 }
 
 void GpioLink::session() {
-  bool connected_before = false;
   auto wait = [&](std::chrono::milliseconds d) {
     std::unique_lock lock(wake_mutex_);
     wake_.wait_for(lock, d, [&] { return !running_.load(); });
@@ -156,12 +159,7 @@ void GpioLink::session() {
                 std::to_string(config_.reconnect_ms) + " ms");
       continue;
     }
-    if (connect()) {
-      if (connected_before) counters_.reconnects.fetch_add(1);
-      connected_before = true;
-    } else {
-      wait(std::chrono::milliseconds(config_.reconnect_ms));
-    }
+    if (!connect()) wait(std::chrono::milliseconds(config_.reconnect_ms));
   }
 }
 

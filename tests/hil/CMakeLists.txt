@@ -26,9 +26,11 @@ yawscan_test(gpio_hil_tests
   SOURCES gpio_link_test.cpp
   LIBS yawscan_sim yawscan_daemon LABEL hil)
 
+# The simulated robot runs in the test process at the drive's real 1 kHz frame rate: it takes the
+# simulated_world lock too, or its clock and alignment figures suffer beside a world test.
 yawscan_test(robot_hil_tests
   SOURCES process.cpp robot_hil_test.cpp
-  LIBS yawscan_sim nlohmann_json::nlohmann_json LABEL hil)
+  LIBS yawscan_sim nlohmann_json::nlohmann_json LABEL hil LOCK simulated_world)
 add_dependencies(robot_hil_tests yawscand yawscanctl)
 
 yawscan_test(sim_world_hil_tests

@@ -86,24 +86,29 @@ class RobotHil : public DaemonFixture {
 
 TEST_F(RobotHil, ReportsDriveWheelsAndGyroAtTheirRatesWithAlignedTimes) {
   start();
+  // The rates and the drive clock's drift are estimated over a few seconds: under a sanitizer on
+  // a loaded 2-core machine a stall can put a burst or a gap into one window, so they are waited
+  // for (they must settle in range), not sampled once.
+  auto rate = [&](const char* frame) {
+    return number(std::string("/devices/can/frames/") + frame + "/rate_hz");
+  };
+  auto in_range = [](double v, double lo, double hi) { return v > lo && v < hi; };
   ASSERT_TRUE(until([&] {
-    return number("/devices/can/frames/drive/rate_hz") > 500 &&
-           number("/devices/can/frames/wheels/rate_hz") > 50 &&
-           number("/devices/can/frames/gyro/rate_hz") > 100 && clock_locked();
+    // Loose drift bound: the 2 s window holds few undelayed frames (the unit test pins the
+    // accuracy on synthetic data).
+    return in_range(rate("drive"), 500, 1100) && in_range(rate("wheels"), 50, 110) &&
+           in_range(rate("gyro"), 100, 220) && clock_locked() &&
+           in_range(number("/assembler/drive/clock/drift_ppm"), 40.0, 160.0);
   })) << status().dump(1);
   const nlohmann::json s = status();
   const auto& f = s["devices"]["can"]["frames"];
   std::printf(
-      "rates: drive %.1f Hz, wheels %.1f Hz, gyro %.1f Hz, incline %.1f Hz, sonar %.1f Hz\n",
+      "rates: drive %.1f Hz, wheels %.1f Hz, gyro %.1f Hz, incline %.1f Hz, sonar %.1f Hz; "
+      "drift %.1f ppm\n",
       f["drive"]["rate_hz"].get<double>(), f["wheels"]["rate_hz"].get<double>(),
       f["gyro"]["rate_hz"].get<double>(), f["incline"]["rate_hz"].get<double>(),
-      f["sonar"]["rate_hz"].get<double>());
-  EXPECT_LT(f["drive"]["rate_hz"].get<double>(), 1100);
-  EXPECT_LT(f["wheels"]["rate_hz"].get<double>(), 110);
-  EXPECT_LT(f["gyro"]["rate_hz"].get<double>(), 220);
-  // Loose: on a loaded 2-core machine the 2 s window holds few undelayed frames (the unit test
-  // pins the accuracy on synthetic data).
-  EXPECT_NEAR(s["assembler"]["drive"]["clock"]["drift_ppm"].get<double>(), 100.0, 60.0);
+      f["sonar"]["rate_hz"].get<double>(),
+      s["assembler"]["drive"]["clock"]["drift_ppm"].get<double>());
 
   // The daemon's aligned (time, angle) pairs against the simulator's true angle at that time.
   double worst = 0.0;

@@ -382,7 +382,10 @@ TEST(LineExtraction, NoiselessRoomGivesExactLines) {
 
 TEST(LineExtraction, ObtuseCornersTooFlatForTheWindowsAreSplitByTheRefit) {
   // An octagonal room: at 135 deg corners every 7-point window is line-like at this noise, so
-  // the one group all round the scan is split where two lines fit best, recursively.
+  // the one group all round the scan is split where two lines fit best, recursively. Near a
+  // corner this flat the best split is only weakly defined: it can land up to ~5 points (3.5 cm
+  // apart at 4 m) either side, and which one wins differs between x86-64 and aarch64 (fused
+  // multiply-adds), so the endpoints are held to 0.2 m, not to the few cm of a square corner.
   std::vector<Wall> walls;
   const Vector2d c(0.3, -0.2);
   for (int i = 0; i < 8; ++i) {
@@ -396,8 +399,8 @@ TEST(LineExtraction, ObtuseCornersTooFlatForTheWindowsAreSplitByTheRefit) {
     for (const Wall& w : walls) {
       const auto on = on_wall(segs, w);
       ASSERT_EQ(on.size(), 1u) << seed << describe(segs);
-      EXPECT_LT((on[0].p0 - w.a).norm(), 0.15) << seed << describe(on);
-      EXPECT_LT((on[0].p1 - w.b).norm(), 0.15) << seed << describe(on);
+      EXPECT_LT((on[0].p0 - w.a).norm(), 0.2) << seed << describe(on);
+      EXPECT_LT((on[0].p1 - w.b).norm(), 0.2) << seed << describe(on);
     }
   }
 }

@@ -105,6 +105,7 @@ class GpioLink {
   std::array<std::atomic<bool>, 2> wanted_{};  // the values asked for
   std::array<std::atomic<bool>, 2> driven_{};  // the values on the lines now
   std::string error_;
+  bool connected_before_ = false;  // session thread: a later connection is a reconnect
   std::mutex wake_mutex_;
   std::condition_variable wake_;
   std::atomic<bool> running_{false};
