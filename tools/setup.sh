@@ -16,6 +16,8 @@ packages=(
   clang libclang-rt-14-dev
   # service checks (systemd-analyze), jitter reference (cyclictest), aarch64 cross build + emulator
   systemd rt-tests g++-aarch64-linux-gnu qemu-user file
+  # kernel HIL in a VM (tests/kernel/run.sh: Debian's kernel, gpio-sim built for it, busybox init)
+  qemu-system-x86 busybox-static kmod cpio xz-utils
   # formatting check
   clang-format
 )

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it (README line 2): formatting, then per preset
 #   release  build with -Werror, every test (unit, pipeline, HIL, service-file checks)
+#   kernel   tests/kernel (SocketCAN, libgpiod) in a qemu VM on Debian's kernel (tests/kernel/run.sh)
 #   asan     ASan+UBSan build of the tests and the programs they run, every test
 #   tsan     TSan build, the pipeline and HIL tests
 #   fuzz     clang libFuzzer targets, each run for YAWSCAN_FUZZ_SECONDS (default 10)
@@ -9,7 +10,7 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 export YAWSCAN_WERROR=1
-stages=${YAWSCAN_STAGES:-"format release asan tsan fuzz aarch64"}
+stages=${YAWSCAN_STAGES:-"format release kernel asan tsan fuzz aarch64"}
 jobs=${YAWSCAN_JOBS:-2}            # compiler processes
 test_jobs=${YAWSCAN_TEST_JOBS:-3}  # tests at once: the HIL tests mostly wait on the simulators
 passed=0
@@ -38,6 +39,30 @@ run_ctest() {
   rm -f "$log"
 }
 
+# Runs tests/kernel in the VM and adds the counts of its gtest report; a VM that failed counts as
+# one failure, a machine where qemu cannot run at all as nothing (run.sh says SKIPPED).
+run_kernel_hil() {
+  local rc=0 xml=build/release/kernel-hil/results.xml
+  rm -f "$xml"
+  tests/kernel/run.sh build/release > build-kernel.log 2>&1 || rc=$?
+  grep -E "^\[ *(OK|FAILED|SKIPPED) *\]|kernel-hil:" build-kernel.log || true
+  if [ -f "$xml" ]; then
+    local total bad skipped
+    total=$(grep -oE '<testsuites tests="[0-9]+"' "$xml" | grep -oE '[0-9]+')
+    bad=$(grep -oE '<testsuites tests="[0-9]+" failures="[0-9]+"' "$xml" | sed -E 's/.*failures="([0-9]+)"/\1/')
+    skipped=$(grep -c '<skipped' "$xml" || true)
+    passed=$((passed + total - bad - skipped)); failed=$((failed + bad))
+    [ "$bad" -eq 0 ] || failures+=("kernel: $bad of $total tests failed (build-kernel.log)")
+    [ "$rc" -eq 0 ] || [ "$bad" -ne 0 ] || { failed=$((failed + 1)); failures+=("kernel: the VM failed (build-kernel.log)"); }
+  elif grep -q SKIPPED build-kernel.log; then
+    echo "kernel: skipped, qemu cannot run here"
+  else
+    tail -40 build-kernel.log
+    failed=$((failed + 1)); failures+=("kernel: the VM failed before the tests (build-kernel.log)")
+  fi
+  [ "$rc" -ne 0 ] || rm -f build-kernel.log
+}
+
 build() {
   local preset=$1; shift
   if cmake --preset "$preset" > "build-$preset.log" 2>&1 &&
@@ -64,6 +89,12 @@ for stage in $stages; do
     release)
       note "release: build everything and run every test"
       build release && run_ctest release
+      ;;
+    kernel)
+      note "kernel: SocketCAN and libgpiod backends in a qemu VM on Debian's kernel"
+      if [ -x build/release/tests/kernel/kernel_hil_tests ] || build release --target kernel_hil_tests; then
+        run_kernel_hil
+      fi
       ;;
     asan)
       note "asan: build the tests (and what they run) and run every test"
