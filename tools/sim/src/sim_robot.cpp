@@ -6,7 +6,7 @@ namespace yawscan::sim {
 core::Expected<std::unique_ptr<SimRobot>> SimRobot::open(SimRobotConfig config) {
   std::unique_ptr<SimRobot> r(new SimRobot(std::move(config)));
   const SimRobotConfig& c = r->config_;
-  auto hub = CanHub::open(c.bus, c.seed);
+  auto hub = c.kernel_can ? CanHub::open_kernel(c.bus, c.seed) : CanHub::open(c.bus, c.seed);
   if (!hub) return tl::unexpected(hub.error());
   r->hub_ = std::move(*hub);
   auto servo = ModbusServoServer::open(c.servo);
@@ -19,6 +19,12 @@ core::Expected<std::unique_ptr<SimRobot>> SimRobot::open(SimRobotConfig config) 
   ModbusServoServer* amp = r->servo_.get();
   SimGpioChip* chip = r->gpio_.get();
   const std::string index_line = c.index_line;
+  auto index_edge = c.index_edge;
+  if (!index_edge) {
+    index_edge = [chip, index_line](core::MonoTime at, bool rising) {
+      chip->edge(index_line, at, rising);
+    };
+  }
   r->drive_ = std::make_unique<ScanDriveSim>(
       c.drive, *r->hub_,
       [amp](core::MonoTime now) {
@@ -26,7 +32,7 @@ core::Expected<std::unique_ptr<SimRobot>> SimRobot::open(SimRobotConfig config) 
         const auto st = amp->status();
         return MotorState{angle, st.actual_speed_deg_s, amp->enabled(), st.fault()};
       },
-      [chip, index_line](core::MonoTime at, bool rising) { chip->edge(index_line, at, rising); });
+      std::move(index_edge));
   r->base_ = std::make_unique<BaseSim>(c.base, *r->hub_);  // listens: before the hub starts
   return r;
 }

@@ -2,18 +2,22 @@
 // that stamps every frame and delivers it to every node but its sender, like a wire. Simulated
 // devices in this process send with send() and hear the other nodes through a listener. Faults:
 // frame loss (each delivery lost with a probability) and a silent bus (nothing delivered).
+// open_kernel() puts the same devices on a kernel interface instead (vcan0 in the kernel-HIL VM):
+// their frames go out on a SocketCAN socket and the kernel stamps what the daemon receives.
 #pragma once
 
 #include <atomic>
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "yawscan/core/error.hpp"
+#include "yawscan/drivers/can/can_bus.hpp"
 #include "yawscan/drivers/can/can_types.hpp"
 #include "yawscan/drivers/local_socket.hpp"
 
@@ -33,6 +37,9 @@ class CanHub {
 
   static core::Expected<std::unique_ptr<CanHub>> open(const std::string& bus,
                                                       std::uint32_t seed = 1);
+  // The devices on SocketCAN interface `interface` (the other nodes are whoever is on it).
+  static core::Expected<std::unique_ptr<CanHub>> open_kernel(const std::string& interface,
+                                                             std::uint32_t seed = 1);
   ~CanHub();
 
   void start();
@@ -48,13 +55,16 @@ class CanHub {
   const std::string& bus() const { return bus_; }
 
  private:
-  CanHub(std::string bus, drivers::LocalHub hub, std::uint32_t seed);
+  CanHub(std::string bus, std::optional<drivers::LocalHub> hub,
+         std::unique_ptr<drivers::can::CanBus> kernel, std::uint32_t seed);
   bool deliverable();  // under mutex_: the faults' verdict on one delivery
   void run();
+  void run_kernel();
 
   std::string bus_;
   mutable std::mutex mutex_;  // hub_, rng_, counters_ (device threads vs. the hub thread)
-  drivers::LocalHub hub_;
+  std::optional<drivers::LocalHub> hub_;          // the user-space bus, or
+  std::unique_ptr<drivers::can::CanBus> kernel_;  // a kernel interface
   std::mt19937 rng_;
   double loss_ = 0.0;
   bool silent_ = false;

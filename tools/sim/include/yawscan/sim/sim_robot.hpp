@@ -4,6 +4,7 @@
 // HIL tests and yawscan-sim start in-process; each part stays reachable for faults and truth.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -18,10 +19,14 @@ namespace yawscan::sim {
 
 struct SimRobotConfig {
   std::string bus = "sim";        // the user-space CAN bus (can.interface, backend user)
+  bool kernel_can = false;        // `bus` is a SocketCAN interface instead (vcan0)
   std::string gpio_chip = "sim";  // the user-space GPIO chip (gpio.chip, backend user)
   std::string index_line = "SCANDRIVE_INDEX";
   std::string enable_line = "SCANDRIVE_ENABLE";
   std::string lamp_line = "STATUS_LAMP";
+  // Where the index pulse goes instead of the user-space chip (a gpio-sim line's `pull` in the
+  // kernel-HIL VM); called on the drive's thread at the pulse's time.
+  std::function<void(core::MonoTime, bool)> index_edge;
   ModbusServoServerConfig servo;
   ScanDriveSimConfig drive;
   BaseSimConfig base;
