@@ -98,9 +98,13 @@ if [ ! -s "$cache/vmlinux" ] || [ ! -s "$cache/initramfs.cpio.gz" ] ||
   cp mod/gpio-sim.ko ird/modules/ && echo gpio-sim.ko >> ird/modules/order
   (cd ird && find . | cpio -o -H newc --quiet | gzip -1) > initramfs.cpio.gz
 
-  mkdir -p "$cache"
-  cp vmlinux initramfs.cpio.gz ird/modules/order "$cache/"
-  mv "$cache/order" "$cache/modules.order"
+  # Into the cache whole or not at all: a run killed half-way leaves nothing half-written.
+  mkdir -p "$(dirname "$cache")"
+  fresh=$(mktemp -d "$cache.new.XXXXXX")
+  cp vmlinux initramfs.cpio.gz "$fresh/"
+  cp ird/modules/order "$fresh/modules.order"
+  rm -rf "$cache"
+  mv "$fresh" "$cache"
   cd "$build"
   rm -rf "$scratch"
   trap - EXIT
