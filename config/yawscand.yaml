@@ -198,6 +198,8 @@ map2d:
   sigma_range_m: 0.015
   sigma_bearing_deg: 0.25
   sigma_motion_m: 0.01
+  farthest_band_sigmas: 5.0 # farthest: mean of the points within 5 sigma_range_m of it; 0 = it alone
+  min_observations: 2       # features published (files, eval) once seen this often
   wheelbase_m: 0.0          # 0 = base.track_m
   wheel_noise_m2_per_m: 0.00025
   write_period_s: 10        # 0 = only when the daemon stops

@@ -1,6 +1,8 @@
 // MapBuilder (see header).
 #include "yawscan/daemon/map_builder.hpp"
 
+#include <algorithm>
+
 #include <numbers>
 
 namespace yawscan::daemon {
@@ -42,7 +44,16 @@ MapBuilderOptions map_builder_options(const config::YawscanConfig& config) {
   o.slam.odometry.k_left = m.wheel_noise_m2_per_m;
   o.slam.odometry.k_right = m.wheel_noise_m2_per_m;
   o.keep_scans = m.overlay_scans;
+  o.min_observations = m.min_observations;
+  o.virtual_scan.farthest_band_sigmas = m.farthest_band_sigmas;
   return o;
+}
+
+std::size_t MapBuilder::tentative() const {
+  const auto& f = slam_.map().features;
+  return static_cast<std::size_t>(std::count_if(f.begin(), f.end(), [&](const auto& x) {
+    return x.observations < options_.min_observations;
+  }));
 }
 
 MapBuilder::MapBuilder(MapBuilderOptions options)

@@ -103,7 +103,7 @@ core::Expected<std::vector<std::string>> Mapper::write_files() {
   if (path.size() > 1) {
     meta.duration_s = core::to_seconds(path.back().time - path.front().time);
   }
-  auto files = drivers::map2d::write_line_map_files(config_.out_dir, builder_.map(),
+  auto files = drivers::map2d::write_line_map_files(config_.out_dir, builder_.published(),
                                                     builder_.scans(), meta, {});
   last_write_ = std::chrono::steady_clock::now();
   if (files) {
@@ -135,7 +135,8 @@ nlohmann::json Mapper::status() const {
       {"scans", builder_.scans_added()},
       {"queued", queued},
       {"dropped", dropped},
-      {"features", map.features.size()},
+      {"features", map.features.size() - builder_.tentative()},  // published (confirmed)
+      {"tentative", builder_.tentative()},
       {"observations", map.observations},
       {"matched", map.matched},
       {"added", map.added},

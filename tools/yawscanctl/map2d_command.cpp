@@ -295,8 +295,9 @@ int run_map2d(const Map2dArgs& a) {
   const int rc = a.carmen.empty() ? run_session(a, report, builder, storage)
                                   : run_carmen(a, *model, report, builder, storage);
   if (rc != kOk) return rc;
-  const auto& map = builder->map();
+  const core::map2d::LineMap map = builder->published();
   report["features"] = map.features.size();
+  report["tentative"] = builder->tentative();
   report["observations"] = map.observations;
   report["matched"] = map.matched;
   report["added"] = map.added;

@@ -501,4 +501,11 @@ LineSlam::StepReport LineSlam::observe(std::uint64_t scan, MonoTime time,
   return report;
 }
 
+LineMap confirmed_features(const LineMap& map, int min_observations) {
+  LineMap out = map;
+  std::erase_if(out.features,
+                [&](const MapFeature& f) { return f.observations < min_observations; });
+  return out;
+}
+
 }  // namespace yawscan::core::map2d

@@ -37,32 +37,45 @@ void push_point(Scan2& out, const Eigen::Vector2d& p, const VirtualScanConfig& c
 }
 
 // The farthest point per (line, side): two sides for the yawing-top pattern (beams before and
-// after the zenith), one for the yawing pattern.
+// after the zenith), one for the yawing pattern. With a band, the points within `band` of the
+// farthest are averaged instead: the maximum of the 20-100 noisy ranges a wall returns along a
+// vertical line lies 1.5-2.5 sigma behind the surface, the mean of the band's points on it.
 void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_robot,
                        const VirtualScanConfig& config, Scan2& out) {
   const bool two_sides = cloud.pattern == ScanPattern::kYawingTop;
-  Candidate best[2];
-  std::uint32_t current = 0;
-  bool any = false;
-  auto flush = [&] {
-    for (Candidate& c : best) {
-      if (c.range >= 0.0) push_point(out, c.p, config);
-      c = Candidate{};
-    }
+  const double band = std::max(0.0, config.farthest_band_sigmas) * config.sigma_range_m;
+  auto side_of = [&](std::size_t i) {
+    return two_sides && static_cast<double>(cloud.phi_rad[i]) > std::numbers::pi / 2.0 ? 1 : 0;
   };
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (!any || cloud.line[i] != current) {
-      flush();
-      current = cloud.line[i];
-      any = true;
+  std::size_t begin = 0;
+  while (begin < cloud.size()) {
+    std::size_t end = begin + 1;
+    while (end < cloud.size() && cloud.line[end] == cloud.line[begin]) ++end;
+    Candidate best[2];
+    for (std::size_t i = begin; i < end; ++i) {
+      const Candidate c = planar_point(cloud, i, world_to_robot, config);
+      if (c.range >= 0.0 && c.range > best[side_of(i)].range) best[side_of(i)] = c;
     }
-    const Candidate c = planar_point(cloud, i, world_to_robot, config);
-    if (c.range < 0.0) continue;
-    const int side =
-        two_sides && static_cast<double>(cloud.phi_rad[i]) > std::numbers::pi / 2.0 ? 1 : 0;
-    if (c.range > best[side].range) best[side] = c;
+    if (band > 0.0) {
+      Eigen::Vector2d sum[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+      int n[2] = {0, 0};
+      for (std::size_t i = begin; i < end; ++i) {
+        const int side = side_of(i);
+        if (best[side].range < 0.0) continue;
+        const Candidate c = planar_point(cloud, i, world_to_robot, config);
+        if (c.range < 0.0 || c.range < best[side].range - band) continue;
+        sum[side] += c.p;
+        ++n[side];
+      }
+      for (int side = 0; side < 2; ++side) {
+        if (n[side] > 0) best[side].p = sum[side] / static_cast<double>(n[side]);
+      }
+    }
+    for (const Candidate& c : best) {
+      if (c.range >= 0.0) push_point(out, c.p, config);
+    }
+    begin = end;
   }
-  flush();
 }
 
 void nearest_per_bearing(const Cloud& cloud, const Eigen::Isometry3d& world_to_robot,

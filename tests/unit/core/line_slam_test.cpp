@@ -289,6 +289,30 @@ TEST(LineSlam, RoomWallsConvergeToTheCentimetre) {
   expect_healthy(slam);
 }
 
+TEST(LineSlam, ConfirmedFeaturesKeepThoseSeenOftenEnoughAndTheRestWhole) {
+  LineMap map;
+  for (int obs : {1, 2, 1, 5}) {
+    MapFeature f;
+    f.id = static_cast<std::uint32_t>(map.features.size());
+    f.observations = obs;
+    map.features.push_back(f);
+  }
+  map.path.resize(3);
+  map.observations = 9;
+  map.matched = 5;
+  map.added = 4;
+  const LineMap c = confirmed_features(map, 2);
+  ASSERT_EQ(c.features.size(), 2u);
+  EXPECT_EQ(c.features[0].id, 1u);  // in the map's order
+  EXPECT_EQ(c.features[1].id, 3u);
+  EXPECT_EQ(c.path.size(), 3u);
+  EXPECT_EQ(c.observations, 9u);
+  EXPECT_EQ(c.matched, 5u);
+  EXPECT_EQ(c.added, 4u);
+  EXPECT_EQ(confirmed_features(map, 1).features.size(), 4u);
+  EXPECT_TRUE(confirmed_features(map, 6).features.empty());
+}
+
 TEST(LineSlam, PoseIsConsistentAndBeatsOdometry) {
   // The first scan after 1 s of driving: the map inherits the start's heading error (2 deg).
   constexpr int kRuns = 100;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <random>
 
 #include "yawscan/core/cloud.hpp"
 #include "yawscan/core/scanner_geometry.hpp"
@@ -54,7 +55,10 @@ inline const Box kTable{{6, 2, 0}, {7, 5, 1.2}};  // in front of the east wall, 
 // the base origin (the base origin on the floor). One line per degree of drive angle, one beam per
 // degree in the fan.
 inline Cloud scan_room(ScanPattern pattern, double x, double y, double yaw, std::uint64_t index = 7,
-                       std::int64_t time_ns = 1'000'000'000) {
+                       std::int64_t time_ns = 1'000'000'000, double range_sigma_m = 0.0,
+                       std::uint32_t seed = 1) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, range_sigma_m > 0.0 ? range_sigma_m : 1.0);
   Cloud c;
   c.pattern = pattern;
   c.index = index;
@@ -73,6 +77,7 @@ inline Cloud scan_room(ScanPattern pattern, double x, double y, double yaw, std:
           base.rotation * (Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) * in_drive);
       double t = leave(kRoom, origin, d);
       if (auto hit = enter(kTable, origin, d); hit && *hit < t) t = *hit;
+      if (range_sigma_m > 0.0) t += noise(rng);  // the scanner's range noise, along the beam
       const Eigen::Vector3d w = origin + t * d;
       CloudPoint p;
       p.world = w.cast<float>();

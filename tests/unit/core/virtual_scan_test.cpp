@@ -46,6 +46,35 @@ TEST(VirtualScan, YawingTopKeepsTwoPointsPerLineOneEachSide) {
   EXPECT_EQ(table, 0);
 }
 
+TEST(VirtualScan, TheFarthestBandsMeanSitsOnTheWallWhereTheFarthestPointLiesBehindIt) {
+  // With 1.5 cm range noise the farthest of the ~30 wall points a vertical line has in the height
+  // band lies ~1.5 sigma behind the wall; the mean of the points within 5 sigma of it is on it.
+  constexpr double kSigma = 0.015;
+  auto mean_outside = [](const Scan2& s) {
+    double sum = 0.0;
+    for (const ScanPoint2& p : s.points) {
+      const Eigen::Vector2d w = s.odometry.apply(p.p);
+      sum += std::max({-w.x(), w.x() - 10.0, -w.y(), w.y() - 8.0});  // > 0: behind the wall
+    }
+    return sum / static_cast<double>(s.points.size());
+  };
+  VirtualScanConfig farthest_alone;
+  farthest_alone.farthest_band_sigmas = 0.0;
+  farthest_alone.sigma_range_m = kSigma;
+  VirtualScanConfig band = farthest_alone;
+  band.farthest_band_sigmas = 5.0;
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    const Cloud c = scan_room(ScanPattern::kYawing, 3.0, 3.5, 0.4, 7, 1'000'000'000, kSigma, seed);
+    Scan2 alone, mean;
+    make_virtual_scan(c, farthest_alone, alone);
+    make_virtual_scan(c, band, mean);
+    ASSERT_EQ(alone.points.size(), 360u);
+    ASSERT_EQ(mean.points.size(), 360u);
+    EXPECT_GT(mean_outside(alone), 1.2 * kSigma) << seed;
+    EXPECT_LT(std::abs(mean_outside(mean)), 0.2 * kSigma) << seed;
+  }
+}
+
 TEST(VirtualScan, NearestPerBearingAndTheHorizontalSliceSeeTheTable) {
   const Cloud c = scan_room(ScanPattern::kYawing, 3.0, 3.5, 0.0);
   for (const auto& config : {virtual_scan_preset("nearest").value(), slice_config()}) {

@@ -51,6 +51,33 @@ TEST(MapBuilder, ScansWhileDrivingMapTheRoomsWalls) {
   EXPECT_GT(length, 0.8 * 36.0);  // of the 36 m of wall
   EXPECT_GT(map.matched, 0u);
   EXPECT_GT(builder.max_step_ms(), 0.0);
+
+  // Published: the features seen at least twice; the rest are counted as tentative.
+  const core::map2d::LineMap published = builder.published();
+  EXPECT_EQ(published.features.size() + builder.tentative(), map.features.size());
+  EXPECT_GE(published.features.size(), 4u);
+  for (const auto& f : published.features) EXPECT_GE(f.observations, 2);
+  EXPECT_EQ(published.path.size(), map.path.size());
+  EXPECT_EQ(published.matched, map.matched);
+}
+
+TEST(MapBuilder, OneNewFeatureIsTentativeUntilSeenAgain) {
+  // A wall seen in one scan only stays in the filter but out of the published map; with
+  // min_observations 1 it is published at once.
+  MapBuilder builder(MapBuilderOptions{});
+  builder.add_cloud(cloud_at(0, 2.0, 4.0, 0.0));
+  EXPECT_TRUE(builder.published().features.empty());
+  EXPECT_EQ(builder.tentative(), builder.map().features.size());
+  EXPECT_GE(builder.tentative(), 4u);
+  builder.add_cloud(cloud_at(1, 2.25, 4.0, 0.05));
+  EXPECT_GE(builder.published().features.size(), 4u);
+
+  MapBuilderOptions at_once;
+  at_once.min_observations = 1;
+  MapBuilder eager(at_once);
+  eager.add_cloud(cloud_at(0, 2.0, 4.0, 0.0));
+  EXPECT_EQ(eager.published().features.size(), eager.map().features.size());
+  EXPECT_EQ(eager.tentative(), 0u);
 }
 
 TEST(MapBuilder, OptionsFollowTheConfiguration) {
@@ -59,7 +86,11 @@ TEST(MapBuilder, OptionsFollowTheConfiguration) {
   c.map2d.virtual_scan = config::VirtualScanName::kSlice;
   c.map2d.wheel_noise_m2_per_m = 0.001;
   c.map2d.overlay_scans = false;
+  c.map2d.farthest_band_sigmas = 3.0;
+  c.map2d.min_observations = 4;
   MapBuilderOptions o = map_builder_options(c);
+  EXPECT_NEAR(o.virtual_scan.farthest_band_sigmas, 3.0, 1e-12);
+  EXPECT_EQ(o.min_observations, 4);
   EXPECT_EQ(o.virtual_scan.method, core::map2d::VirtualScanMethod::kNearest);
   EXPECT_NEAR(o.virtual_scan.min_z_m, 0.4, 1e-12);
   EXPECT_NEAR(o.slam.odometry.wheelbase_m, 0.7, 1e-12);

@@ -22,7 +22,8 @@ struct MapBuilderOptions {
   core::map2d::VirtualScanConfig virtual_scan;
   core::map2d::LineExtractionConfig lines;
   core::map2d::LineSlamConfig slam;
-  bool keep_scans = true;  // keep every scan (the overlay in map.svg / map.png)
+  bool keep_scans = true;    // keep every scan (the overlay in map.svg / map.png)
+  int min_observations = 2;  // published(): features seen at least this often
 };
 
 // The options a configuration asks for (map2d.*, base.track_m as the default wheelbase).
@@ -45,7 +46,12 @@ class MapBuilder {
   // previous scan; the scan's own pose may be the last of them or not among them).
   MapStep add_scan(const core::map2d::Scan2& scan, std::span<const core::map2d::Pose2> odometry);
 
-  const core::map2d::LineMap& map() const { return slam_.map(); }
+  const core::map2d::LineMap& map() const { return slam_.map(); }  // every feature in the filter
+  // The map to write and score: confirmed features only (core::map2d::confirmed_features).
+  core::map2d::LineMap published() const {
+    return core::map2d::confirmed_features(slam_.map(), options_.min_observations);
+  }
+  std::size_t tentative() const;  // features in the filter not (yet) published
   const std::vector<core::map2d::Scan2>& scans() const { return scans_; }
   const MapBuilderOptions& options() const { return options_; }
   std::uint64_t scans_added() const { return added_; }

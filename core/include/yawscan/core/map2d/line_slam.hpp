@@ -182,4 +182,10 @@ class LineSlam {
   Eigen::MatrixXd w_;  // capacity x 2
 };
 
+// The map as published: the features observed at least `min_observations` times. A segment
+// seen in one virtual scan only is as likely a person, a door being opened or a glance past an
+// edge as a wall; it stays in the filter, where a second observation confirms it. The path and
+// the counts are kept whole.
+LineMap confirmed_features(const LineMap& map, int min_observations);
+
 }  // namespace yawscan::core::map2d

@@ -2,9 +2,10 @@
 // points are moved into the levelled robot frame at the scan's reference time (the base's position
 // and heading at its last line), projected onto the floor plane, and one point is kept per vertical
 // raw line: the one farthest from the robot (two per line for the yawing-top pattern, one on each
-// side of the fan), within a height band and a range window. Walls bound an indoor scene, so the
-// farthest point of a vertical fan is most probably a wall; floor, ceiling and clutter in front are
-// dropped.
+// side of the fan), within a height band and a range window; by default the mean of the points
+// within a few range sigmas of the farthest, which removes the maximum's bias behind the wall.
+// Walls bound an indoor scene, so the farthest point of a vertical fan is most probably a wall;
+// floor, ceiling and clutter in front are dropped.
 //
 // Two baselines from the same cloud, for comparison (paper 001 Fig. 4 and 6):
 //  * kNearest: the nearest point per bearing bin in the band (what pointcloud_to_laserscan and
@@ -36,6 +37,9 @@ struct VirtualScanConfig {
   double sigma_range_m = 0.015;               // LMS 291 range noise (1 sigma)
   double sigma_bearing_rad = 0.004;           // drive angle + beam direction (1 sigma)
   double sigma_motion_m = 0.01;  // residual of the move compensation, isotropic (1 sigma)
+  // kFarthest: average the points within this many sigma_range_m of the farthest (0: the
+  // farthest point alone, as the paper says, which sits 1.5-2.5 sigma behind the wall).
+  double farthest_band_sigmas = 5.0;
 };
 
 // The converters' baseline: nearest per 1 deg bin up to 2 m (obstacles the robot could hit; the
