@@ -127,6 +127,7 @@ nlohmann::json Mapper::status() const {
   }
   std::lock_guard lock(map_mutex_);
   const core::map2d::LineMap& map = builder_.map();
+  const std::size_t tentative = builder_.tentative();
   nlohmann::json pose = nullptr;
   if (!map.path.empty()) pose = pose_json(map.path.back().estimate);
   return {
@@ -135,8 +136,8 @@ nlohmann::json Mapper::status() const {
       {"scans", builder_.scans_added()},
       {"queued", queued},
       {"dropped", dropped},
-      {"features", map.features.size() - builder_.tentative()},  // published (confirmed)
-      {"tentative", builder_.tentative()},
+      {"features", map.features.size() - tentative},  // published (confirmed)
+      {"tentative", tentative},
       {"observations", map.observations},
       {"matched", map.matched},
       {"added", map.added},

@@ -76,6 +76,10 @@ void CanHub::run_kernel() {
     pollfd p{kernel_->fd(), POLLIN, 0};
     if (::poll(&p, 1, 20) <= 0) continue;
     const can::ReceiveResult r = kernel_->receive(batch);
+    if (r.error != 0) {  // the interface went away: poll() would report it at once, forever
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      continue;
+    }
     std::size_t kept = 0;
     {
       std::lock_guard lock(mutex_);
