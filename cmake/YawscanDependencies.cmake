@@ -2,6 +2,7 @@
 # Nothing is fetched or vendored.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tl-expected REQUIRED)
+find_package(nanoflann REQUIRED)
 find_package(Threads REQUIRED)
 
 if(NOT YAWSCAN_CORE_ONLY)

@@ -9,7 +9,7 @@ packages=(
   # libraries (see docs/architecture.md "Dependencies")
   libeigen3-dev libexpected-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   libsystemd-dev libreaderwriterqueue-dev libcli11-dev nlohmann-json3-dev
-  libmodbus-dev libgpiod-dev libpng-dev zlib1g-dev
+  libmodbus-dev libgpiod-dev libpng-dev zlib1g-dev libnanoflann-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # fuzzing and sanitizers (clang's libFuzzer runtime)

@@ -6,7 +6,8 @@ yawscan_test(core_unit_tests
           core/move_compensation_test.cpp core/scan_builder_test.cpp
           core/cloud_formats_test.cpp core/shadow_filter_test.cpp
           core/virtual_scan_test.cpp core/line_extraction_test.cpp core/odometry_model_test.cpp
-          core/line_slam_test.cpp
+          core/line_slam_test.cpp core/point_selection_test.cpp core/icp_test.cpp
+          core/pose_text_test.cpp
   LIBS yawscan_core LABEL unit)
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests
@@ -45,7 +46,7 @@ if(NOT YAWSCAN_CORE_ONLY)
             sim/route_follower_test.cpp sim/base_model_test.cpp sim/base_sim_test.cpp
             sim/world_test.cpp sim/world_loader_test.cpp sim/ground_truth_files_test.cpp
             sim/shipped_worlds_test.cpp
-            sim/world_scene_test.cpp
+            sim/world_scene_test.cpp sim/static_scan_test.cpp
     LIBS yawscan_sim nlohmann_json::nlohmann_json LABEL unit)
   # Its own binary: it replaces the global operator new to count allocations.
   yawscan_test(sim_alloc_tests

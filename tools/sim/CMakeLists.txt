@@ -8,7 +8,7 @@ yawscan_library(yawscan_sim
     src/sim_gpio_chip.cpp
     src/world/world.cpp src/world/world_loader.cpp src/world/ground_truth_files.cpp
     src/world/mesh.cpp src/world/ray_caster.cpp src/world/beam_model.cpp
-    src/world_scene.cpp src/simulation.cpp
+    src/world_scene.cpp src/simulation.cpp src/static_scan.cpp
   PUBLIC_DEPS yawscan_drivers nlohmann_json::nlohmann_json
   PRIVATE_DEPS PkgConfig::MODBUS yaml-cpp)
 # find_world() looks in $YAWSCAN_WORLDS, the source tree's config/worlds, then where they install.

@@ -26,5 +26,6 @@ void add_record_command(CLI::App& app, Action& action);
 void add_stream_commands(CLI::App& app, Action& action);
 void add_scan_commands(CLI::App& app, Action& action);
 void add_counters_command(CLI::App& app, Action& action);
+void add_register_command(CLI::App& app, Action& action);
 
 }  // namespace yawscan::tools

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   add_stream_commands(app, action);
   add_scan_commands(app, action);
   add_counters_command(app, action);
+  add_register_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "codec_util.hpp"
 
@@ -99,6 +100,53 @@ ThreeDtkScan encode_3dtk(const Cloud& cloud, bool reflectance) {
     }
   }
   return out;
+}
+
+Eigen::Isometry3d from_3dtk_matrix(const Eigen::Matrix4d& m) {
+  // The same motion seen through the frame change: T(p) = from(M to(p)).
+  auto apply = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector4d q = m * to_3dtk_point(p).homogeneous();
+    return from_3dtk_point(q.head<3>());
+  };
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = apply(Eigen::Vector3d::Zero());
+  for (int k = 0; k < 3; ++k) t.linear().col(k) = apply(Eigen::Vector3d::Unit(k)) - t.translation();
+  return t;
+}
+
+Expected<Eigen::Isometry3d> decode_3dtk_frames(std::string_view text) {
+  std::optional<Eigen::Matrix4d> last;
+  std::size_t pos = 0;
+  for (std::size_t n = 1; pos < text.size(); ++n) {
+    std::size_t eol = text.find('\n', pos);
+    if (eol == std::string_view::npos) eol = text.size();
+    const auto w = split_words(text.substr(pos, eol - pos));
+    pos = eol + 1;
+    if (w.empty()) continue;
+    if (w.size() != 17) {
+      return parse_error("3DTK .frames line " + std::to_string(n) + ": " +
+                         std::to_string(w.size()) + " numbers (expected 16 and a type code)");
+    }
+    Eigen::Matrix4d m;
+    for (int k = 0; k < 16; ++k) {
+      const auto d = parse_double(w[std::size_t(k)]);
+      if (!d || !std::isfinite(*d)) {
+        return parse_error("3DTK .frames line " + std::to_string(n) + ": " +
+                           quoted(w[std::size_t(k)]) + " is not a finite number");
+      }
+      m(k % 4, k / 4) = *d;  // column-major
+    }
+    const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+    if ((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-4 || r.determinant() < 0.0 ||
+        m.row(3).head<3>().norm() > 1e-9 || std::abs(m(3, 3) - 1.0) > 1e-9) {
+      return parse_error(
+          "3DTK .frames line " + std::to_string(n) +
+          ": not a rigid transform (rotation not orthonormal or last row not 0 0 0 1)");
+    }
+    last = m;
+  }
+  if (!last) return parse_error("3DTK .frames: no frame in the file");
+  return from_3dtk_matrix(*last);
 }
 
 Expected<Cloud> decode_3dtk(std::string_view points, std::string_view pose_text) {

@@ -843,6 +843,46 @@ TEST(ThreeDtk, ReadsTheShippedExampleScan) {
   EXPECT_GE(min_x, -1e-3f);  // a front half-space scan (3DTK z >= 0)
 }
 
+TEST(ThreeDtk, FramesAreTheSameMotionAsThePoseTheyWereMadeFrom) {
+  // A .frames line is EulerToMatrix4's matrix, column-major, and a type code.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-1.0, 1.0), pos(-300, 300);
+  for (int i = 0; i < 50; ++i) {
+    ThreeDtkPose tp;
+    tp.translation_cm = {pos(rng), pos(rng), pos(rng)};
+    tp.angles_deg = {angle(rng) * 20, angle(rng) * 170, angle(rng) * 20};
+    const double theta[3] = {tp.angles_deg.x() * std::numbers::pi / 180,
+                             tp.angles_deg.y() * std::numbers::pi / 180,
+                             tp.angles_deg.z() * std::numbers::pi / 180};
+    double m[16];
+    euler_to_matrix4_3dtk(tp.translation_cm.data(), theta, m);
+    std::ostringstream text;
+    text.precision(17);
+    text << "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 0\n";  // an earlier step
+    for (double v : m) text << v << ' ';
+    text << "2\n";
+    const auto last = decode_3dtk_frames(text.str());
+    ASSERT_TRUE(last) << last.error().message;
+    EXPECT_TRUE(last->isApprox(from_3dtk_pose(tp), 1e-9)) << i;
+  }
+  EXPECT_FALSE(decode_3dtk_frames(""));
+  EXPECT_FALSE(decode_3dtk_frames("1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\n"));    // no type code
+  EXPECT_FALSE(decode_3dtk_frames("2 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1\n"));  // not rigid
+  EXPECT_FALSE(decode_3dtk_frames("1 0 0 0 0 1 0 0 0 0 1 0 0 0 x 1 1\n"));
+}
+
+TEST(ThreeDtk, ReadsTheShippedSlam6dFrames) {
+  std::ifstream in(kShared3dtk + "scan001.frames");
+  if (!in) GTEST_SKIP() << "no " << kShared3dtk << " (shared data absent)";
+  std::stringstream text;
+  text << in.rdbuf();
+  const auto pose = decode_3dtk_frames(text.str());
+  ASSERT_TRUE(pose) << pose.error().message;
+  // The data's README: slam6D put scan001 at t = (-3.63, -9.08, 156.80) cm in 3DTK's frame, i.e.
+  // 1.568 m ahead, 3.6 cm to the left and 9.1 cm down in ours.
+  EXPECT_TRUE(pose->translation().isApprox(Eigen::Vector3d(1.56796, 0.036331, -0.0908315), 1e-5));
+}
+
 // ---- Untrusted bytes
 
 TEST(CloudFormats, RandomlyDamagedFilesAreReadOrRefusedNeverCrash) {

@@ -41,4 +41,12 @@ struct ThreeDtkPose {
 ThreeDtkPose to_3dtk_pose(const Eigen::Isometry3d& pose);
 Eigen::Isometry3d from_3dtk_pose(const ThreeDtkPose& pose);
 
+// A 3DTK 4x4 transform (3DTK's frame, cm) as the same motion in ours (metres).
+Eigen::Isometry3d from_3dtk_matrix(const Eigen::Matrix4d& m);
+
+// A slam6D .frames file: one line per registration step, 16 numbers (a 4x4 matrix in OpenGL
+// column-major order, translation in elements 13-15, cm) and a type code. Returns the last line's
+// pose in our frame: where slam6D put the scan in the first scan's frame.
+Expected<Eigen::Isometry3d> decode_3dtk_frames(std::string_view text);
+
 }  // namespace yawscan::core::formats

@@ -1,0 +1,136 @@
+// Scan registration by ICP (paper 000 §3, §3.2): the rigid transform T that maps a reading scan
+// into a model (reference) scan's frame, min_T sum_i |M_i - T D_i|^2 over correspondences found in
+// a KD-tree (nanoflann) and solved in closed form (SVD of the cross-covariance), iterated until the
+// update is below a threshold.
+//
+// kModified is the paper's method: the odometry's guess and its error bounds gate each
+// correspondence — intensity difference <= epsilon; the model point inside the region the bounds
+// allow for that reading point; the error vector's size within what the bounds allow, and its
+// direction consistent with them (a Mahalanobis test in the covariance the bounds span, so a
+// planar robot's correspondences cannot pull the scan up or down). Reading points without a
+// correspondence are dropped. kPlain is classic point-to-point ICP (nearest neighbour within a
+// fixed distance), the baseline. The forms chosen for the bounds: docs/registration.md.
+//
+// One verb after the model is set: align(). The model's KD-tree is built once by set_model() and
+// reused for any number of readings. Not thread-safe; no I/O.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "yawscan/core/registration/points_view.hpp"
+
+namespace yawscan::core::registration {
+
+enum class IcpMode { kModified, kPlain };
+
+struct IcpConfig {
+  IcpMode mode = IcpMode::kModified;
+  int max_iterations = 50;
+  double translation_epsilon_m = 1e-4;  // converged when an update moves less than this ...
+  double rotation_epsilon_rad = 1e-4;   // ... and turns less than this (0.006 deg)
+  double max_distance_m = 0.5;          // kPlain: correspondence distance; kModified: unused
+  // kModified: intensity gate |I_model - I_reading| <= epsilon (intensities 0..1); < 0 turns it
+  // off, as does a side without intensities.
+  double intensity_epsilon = 0.15;
+  double noise_m = 0.03;          // range noise and surface sampling, added to every bound
+  double adaptive_sigmas = 3.0;   // the size gate shrinks to this x the last RMS error ...
+  double min_gate_m = 0.05;       // ... but never below this
+  double direction_gate = 16.27;  // chi^2 (3 dof, 0.999) of the error vector in the bounds
+  std::size_t min_correspondences = 20;
+  // Besl & McKay's accelerated ICP: when two successive updates point the same way (within
+  // accelerate_angle_rad in the 6-vector of translation and rotation) and shrink, the rest of
+  // their geometric series is taken at once (at most accelerate_max x the last update). Point-to-
+  // point ICP otherwise creeps along weakly constrained directions (a corridor's length).
+  bool accelerate = true;
+  double accelerate_angle_rad = 0.175;  // 10 deg
+  double accelerate_max = 10.0;
+  // The closest point on the model's surface rather than the nearest sample: each model point's
+  // tangent plane (the PCA normal of its `normal_neighbours` nearest points, where they are thin
+  // across compared with their narrower extent along the surface: lambda_min <=
+  // max_thickness_ratio x lambda_mid) takes the reading point's foot
+  // on it as the correspondence; elsewhere (edges, clutter) the sample itself. Removes the pull of
+  // the samples' spacing along surfaces; the update stays the closed-form SVD. kPlain never
+  // projects (the point-to-point baseline).
+  bool project_to_surface = true;
+  int normal_neighbours = 8;
+  double max_thickness_ratio = 0.02;
+};
+
+// The odometry's error bounds around the guess (half-widths, treated as 3 sigma): the robot's
+// horizontal and vertical position, its heading and its tilt (roll, pitch). "Up" is +z of the
+// model frame.
+struct OdometryBounds {
+  double horizontal_m = 0.2;
+  double vertical_m = 0.03;
+  double yaw_rad = 0.087;   // 5 deg
+  double tilt_rad = 0.035;  // 2 deg
+};
+
+struct IcpResult {
+  Eigen::Isometry3d transform = Eigen::Isometry3d::Identity();  // reading -> model
+  double rmse_m = 0.0;  // over the last iteration's correspondences
+  int iterations = 0;
+  int accelerations = 0;            // extrapolated updates (IcpConfig::accelerate)
+  bool converged = false;           // false: max_iterations reached or too few correspondences
+  std::size_t used = 0;             // reading points offered
+  std::size_t correspondences = 0;  // in the last iteration
+  // Rejections in the last iteration, by gate (kModified).
+  std::size_t rejected_intensity = 0, rejected_region = 0, rejected_direction = 0,
+              rejected_size = 0;
+};
+
+class Icp {
+ public:
+  explicit Icp(const IcpConfig& config = {});
+  ~Icp();
+  Icp(Icp&&) noexcept;
+  Icp& operator=(Icp&&) noexcept;
+
+  // Copies the model points (all of them, or those at `selection`) into a packed array, builds
+  // the KD-tree over them and (project_to_surface) their normals.
+  void set_model(const PointsView& model, std::span<const std::uint32_t> selection = {});
+  std::size_t model_size() const;
+
+  // Registers the reading points at `selection` (all points when empty). `guess` is the
+  // odometry's transform reading -> model; `pivot` the robot's position in the reading frame
+  // (the heading and tilt errors turn about it).
+  IcpResult align(const PointsView& reading, std::span<const std::uint32_t> selection,
+                  const Eigen::Isometry3d& guess, const OdometryBounds& bounds = {},
+                  const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero());
+
+  const IcpConfig& config() const { return config_; }
+
+ private:
+  struct Tree;
+  IcpConfig config_;
+  std::vector<Eigen::Vector3f> model_;
+  std::vector<float> model_intensity_;
+  std::vector<Eigen::Vector3f> model_normal_;  // zero where the surface is not planar
+  std::unique_ptr<Tree> tree_;
+  // Per reading point, reused between calls: the odometry's prediction, the region radius and
+  // the inverse covariance of the allowed error (upper triangle).
+  struct Prior {
+    Eigen::Vector3f predicted;
+    float region_m;
+    float info[6];
+  };
+  std::vector<Prior> priors_;
+};
+
+// The rigid transform minimising sum |m_i - (R d_i + t)|^2 from accumulated sums (Arun/Horn, SVD
+// with the reflection fixed). Exposed for tests.
+struct CorrespondenceSums {
+  std::size_t n = 0;
+  Eigen::Vector3d sum_d = Eigen::Vector3d::Zero(), sum_m = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum_dm = Eigen::Matrix3d::Zero();  // sum d m^T
+  double sum_sq = 0.0;                               // sum |m - d|^2
+  void add(const Eigen::Vector3d& d, const Eigen::Vector3d& m);
+};
+Eigen::Isometry3d solve_rigid(const CorrespondenceSums& sums);
+
+}  // namespace yawscan::core::registration

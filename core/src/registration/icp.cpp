@@ -1,0 +1,270 @@
+#include "yawscan/core/registration/icp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <nanoflann.hpp>
+
+namespace yawscan::core::registration {
+namespace {
+
+struct PackedAdaptor {
+  const std::vector<Eigen::Vector3f>* points;
+  std::size_t kdtree_get_point_count() const { return points->size(); }
+  float kdtree_get_pt(std::size_t i, std::size_t dim) const { return (*points)[i][int(dim)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PackedAdaptor>,
+                                        PackedAdaptor, 3, std::uint32_t>;
+
+// Inverse of a symmetric positive definite 3x3 matrix, upper triangle (xx xy xz yy yz zz).
+void invert_upper(const Eigen::Matrix3d& s, float out[6]) {
+  const Eigen::Matrix3d inv = s.inverse();
+  out[0] = float(inv(0, 0));
+  out[1] = float(inv(0, 1));
+  out[2] = float(inv(0, 2));
+  out[3] = float(inv(1, 1));
+  out[4] = float(inv(1, 2));
+  out[5] = float(inv(2, 2));
+}
+
+float mahalanobis_sq(const float info[6], const Eigen::Vector3f& e) {
+  return info[0] * e.x() * e.x() + info[3] * e.y() * e.y() + info[5] * e.z() * e.z() +
+         2.0f * (info[1] * e.x() * e.y() + info[2] * e.x() * e.z() + info[4] * e.y() * e.z());
+}
+
+}  // namespace
+
+struct Icp::Tree {
+  PackedAdaptor adaptor;
+  KdTree index;
+  explicit Tree(const std::vector<Eigen::Vector3f>* points)
+      : adaptor{points}, index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {
+    index.buildIndex();
+  }
+};
+
+void CorrespondenceSums::add(const Eigen::Vector3d& d, const Eigen::Vector3d& m) {
+  ++n;
+  sum_d += d;
+  sum_m += m;
+  sum_dm.noalias() += d * m.transpose();
+  sum_sq += (m - d).squaredNorm();
+}
+
+Eigen::Isometry3d solve_rigid(const CorrespondenceSums& s) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  if (s.n < 3) return t;
+  const double n = double(s.n);
+  const Eigen::Vector3d mean_d = s.sum_d / n, mean_m = s.sum_m / n;
+  const Eigen::Matrix3d h = s.sum_dm - n * mean_d * mean_m.transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+  fix(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+  t.linear() = svd.matrixV() * fix * svd.matrixU().transpose();
+  t.translation() = mean_m - t.linear() * mean_d;
+  return t;
+}
+
+Icp::Icp(const IcpConfig& config) : config_(config) {}
+Icp::~Icp() = default;
+Icp::Icp(Icp&&) noexcept = default;
+Icp& Icp::operator=(Icp&&) noexcept = default;
+
+std::size_t Icp::model_size() const { return model_.size(); }
+
+void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> selection) {
+  tree_.reset();
+  model_.clear();
+  model_intensity_.clear();
+  const std::size_t n = selection.empty() ? model.size : selection.size();
+  model_.reserve(n);
+  if (model.has_intensity()) model_intensity_.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = selection.empty() ? k : selection[k];
+    const Eigen::Vector3f p = model.at(i);
+    if (!p.allFinite()) continue;
+    model_.push_back(p);
+    if (model.has_intensity()) model_intensity_.push_back(model.intensity[i]);
+  }
+  model_normal_.clear();
+  if (model_.empty()) return;
+  tree_ = std::make_unique<Tree>(&model_);
+  if (!config_.project_to_surface || config_.mode == IcpMode::kPlain) return;
+  const std::size_t k = std::size_t(std::clamp(config_.normal_neighbours, 3, 64));
+  std::vector<std::uint32_t> idx(k);
+  std::vector<float> dist(k);
+  model_normal_.assign(model_.size(), Eigen::Vector3f::Zero());
+  for (std::size_t i = 0; i < model_.size(); ++i) {
+    const std::size_t found = tree_->index.knnSearch(model_[i].data(), k, idx.data(), dist.data());
+    if (found < 3) continue;
+    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+    for (std::size_t q = 0; q < found; ++q) mean += model_[idx[q]];
+    mean /= float(found);
+    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+    for (std::size_t q = 0; q < found; ++q) {
+      const Eigen::Vector3f d = model_[idx[q]] - mean;
+      cov.noalias() += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
+    eig.computeDirect(cov);
+    const Eigen::Vector3f lambda = eig.eigenvalues();  // ascending
+    const float sum = lambda.sum();
+    // A determined plane: thin across compared with its narrower extent along the surface (a
+    // scan line's collinear samples, or two lines at grazing incidence, tilt the normal by the
+    // noise over that extent).
+    if (!(sum > 0.0f) || lambda[0] > float(config_.max_thickness_ratio) * lambda[1]) continue;
+    model_normal_[i] = eig.eigenvectors().col(0).normalized();
+  }
+}
+
+IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> selection,
+                     const Eigen::Isometry3d& guess, const OdometryBounds& bounds,
+                     const Eigen::Vector3d& pivot) {
+  IcpResult result;
+  result.transform = guess;
+  if (!tree_) return result;
+  const bool modified = config_.mode == IcpMode::kModified;
+  const bool gate_intensity = modified && config_.intensity_epsilon >= 0.0 &&
+                              reading.has_intensity() && !model_intensity_.empty();
+  const std::size_t n = selection.empty() ? reading.size : selection.size();
+  auto index_of = [&](std::size_t k) { return selection.empty() ? k : std::size_t(selection[k]); };
+
+  // The odometry's prediction of every reading point and what its bounds allow (modified only).
+  priors_.resize(n);
+  const Eigen::Isometry3f guess_f = guess.cast<float>();
+  const Eigen::Vector3d pivot_model = guess * pivot;
+  const double noise_sq = config_.noise_m * config_.noise_m;
+  const double h = bounds.horizontal_m, v = bounds.vertical_m;
+  for (std::size_t k = 0; k < n; ++k) {
+    Prior& p = priors_[k];
+    p.predicted = guess_f * reading.at(index_of(k));
+    if (!modified) continue;
+    const Eigen::Vector3d r = p.predicted.cast<double>() - pivot_model;
+    // Generators of the displacements the bounds allow: x, y, z shifts and small turns about
+    // the vertical (heading) and the two horizontal axes (tilt) through the robot.
+    const Eigen::Vector3d g_yaw = bounds.yaw_rad * Eigen::Vector3d::UnitZ().cross(r);
+    const Eigen::Vector3d g_roll = bounds.tilt_rad * Eigen::Vector3d::UnitX().cross(r);
+    const Eigen::Vector3d g_pitch = bounds.tilt_rad * Eigen::Vector3d::UnitY().cross(r);
+    Eigen::Matrix3d cov =
+        (g_yaw * g_yaw.transpose() + g_roll * g_roll.transpose() + g_pitch * g_pitch.transpose()) /
+        9.0;
+    cov(0, 0) += h * h / 9.0 + noise_sq;
+    cov(1, 1) += h * h / 9.0 + noise_sq;
+    cov(2, 2) += v * v / 9.0 + noise_sq;
+    invert_upper(cov, p.info);
+    p.region_m = float(std::sqrt(2.0 * h * h + v * v) + g_yaw.norm() +
+                       std::sqrt(g_roll.squaredNorm() + g_pitch.squaredNorm()) + config_.noise_m);
+  }
+
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  Vector6 last_step = Vector6::Zero();
+  bool has_last_step = false;
+  Eigen::Isometry3d t = guess;
+  double gate_m = std::numeric_limits<double>::infinity();  // the adaptive size gate
+  const float max_sq_plain = float(config_.max_distance_m * config_.max_distance_m);
+  for (int it = 0; it < config_.max_iterations; ++it) {
+    result.iterations = it + 1;
+    result.rejected_intensity = result.rejected_region = result.rejected_direction =
+        result.rejected_size = 0;
+    const Eigen::Isometry3f tf = t.cast<float>();
+    const float gate_sq = float(gate_m * gate_m);
+    CorrespondenceSums sums;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = index_of(k);
+      const Eigen::Vector3f d = tf * reading.at(i);
+      if (!d.allFinite()) continue;
+      std::uint32_t j = 0;
+      float dist_sq = 0.0f;
+      nanoflann::KNNResultSet<float, std::uint32_t, std::uint32_t> found(1);
+      found.init(&j, &dist_sq);
+      tree_->index.findNeighbors(found, d.data(), nanoflann::SearchParams(32, 0.0f, false));
+      const Eigen::Vector3f& m = model_[j];
+      if (!modified) {
+        if (dist_sq > max_sq_plain) {
+          ++result.rejected_size;
+          continue;
+        }
+      } else {
+        const Prior& p = priors_[k];
+        if (gate_intensity && std::abs(model_intensity_[j] - reading.intensity[i]) >
+                                  float(config_.intensity_epsilon)) {
+          ++result.rejected_intensity;
+          continue;
+        }
+        const Eigen::Vector3f e0 = m - p.predicted;  // the error vector against the odometry
+        const float e0_sq = e0.squaredNorm();
+        if (e0_sq > p.region_m * p.region_m) {
+          ++result.rejected_region;
+          continue;
+        }
+        if (dist_sq > gate_sq || dist_sq > p.region_m * p.region_m) {
+          ++result.rejected_size;
+          continue;
+        }
+        if (mahalanobis_sq(p.info, e0) > float(config_.direction_gate)) {
+          ++result.rejected_direction;
+          continue;
+        }
+      }
+      if (!model_normal_.empty() && !model_normal_[j].isZero()) {
+        const Eigen::Vector3f& nrm = model_normal_[j];
+        sums.add(d.cast<double>(), (d - (d - m).dot(nrm) * nrm).cast<double>());
+      } else {
+        sums.add(d.cast<double>(), m.cast<double>());
+      }
+    }
+    result.correspondences = sums.n;
+    if (sums.n < std::max<std::size_t>(3, config_.min_correspondences)) {
+      result.converged = false;
+      break;
+    }
+    result.rmse_m = std::sqrt(sums.sum_sq / double(sums.n));
+    const Eigen::Isometry3d step = solve_rigid(sums);
+    t = step * t;
+    // The step as a 6-vector (translation; rotation vector) for the acceleration.
+    Vector6 s;
+    const Eigen::AngleAxisd aa(step.linear());
+    s << step.translation(), aa.angle() * aa.axis();
+    if (config_.accelerate && has_last_step) {
+      const double cos_angle = s.dot(last_step) / (s.norm() * last_step.norm() + 1e-300);
+      const double ratio = s.norm() / (last_step.norm() + 1e-300);
+      if (cos_angle > std::cos(config_.accelerate_angle_rad) && ratio < 1.0) {
+        const double k = std::min(ratio / (1.0 - ratio), config_.accelerate_max);
+        Eigen::Isometry3d extra = Eigen::Isometry3d::Identity();
+        const Eigen::Vector3d rv = k * s.tail<3>();
+        if (rv.norm() > 0.0)
+          extra.linear() = Eigen::AngleAxisd(rv.norm(), rv.normalized()).toRotationMatrix();
+        extra.translation() = k * s.head<3>();
+        t = extra * t;
+        ++result.accelerations;
+        has_last_step = false;  // two fresh steps before the next extrapolation
+      } else {
+        last_step = s;
+      }
+    } else {
+      last_step = s;
+      has_last_step = true;
+    }
+    if (modified) gate_m = std::max(config_.min_gate_m, config_.adaptive_sigmas * result.rmse_m);
+    const double moved = step.translation().norm();
+    const double turned = Eigen::AngleAxisd(step.linear()).angle();
+    if (moved < config_.translation_epsilon_m && turned < config_.rotation_epsilon_rad) {
+      result.converged = true;
+      break;
+    }
+  }
+  result.used = n;
+  result.transform = t;
+  return result;
+}
+
+}  // namespace yawscan::core::registration

@@ -1,0 +1,185 @@
+// ICP (paper 000 §3, §3.2): the closed-form step recovers an exact transform; plain and modified
+// ICP register room scans taken from two poses to within 1 cm and 0.1 deg from a wrong odometry
+// guess; the modified gates (intensity, odometry region, error-vector size and direction) reject
+// what they should and keep the result; degenerate input fails cleanly.
+#include "yawscan/core/registration/icp.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "synthetic_room.hpp"
+#include "yawscan/core/registration/point_selection.hpp"
+
+namespace yawscan::core::registration {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+
+Eigen::Isometry3d planar(double x, double y, double yaw) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(x, y, 0.0);
+  return t;
+}
+
+double angle_of(const Eigen::Isometry3d& t) { return Eigen::AngleAxisd(t.linear()).angle(); }
+
+// A room scan from base pose (x, y, yaw) expressed in that base's own frame (the reading), with
+// the table brighter than the walls.
+Cloud local_scan(double x, double y, double yaw, std::uint32_t seed) {
+  Cloud c = test::scan_room(ScanPattern::kYawing, x, y, yaw, 7, 1'000'000'000, 0.01, seed);
+  const Eigen::Isometry3f to_local = planar(x, y, yaw).inverse().cast<float>();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Vector3f w(c.x[i], c.y[i], c.z[i]);
+    c.intensity[i] = test::on_table({w.x(), w.y()}) ? 0.8f : 0.3f;
+    const Eigen::Vector3f l = to_local * w;
+    c.x[i] = l.x();
+    c.y[i] = l.y();
+    c.z[i] = l.z();
+  }
+  return c;
+}
+
+struct Pair {
+  Cloud model, reading;
+  Eigen::Isometry3d truth;  // reading -> model
+};
+
+Pair room_pair() {
+  const Eigen::Isometry3d a = planar(3.0, 4.0, 0.2), b = planar(4.2, 3.1, 0.6);
+  return {local_scan(3.0, 4.0, 0.2, 1), local_scan(4.2, 3.1, 0.6, 2), a.inverse() * b};
+}
+
+const Eigen::Vector3d kPivot(0.0, 0.0, 0.0);  // the base origin, in the reading frame
+
+TEST(SolveRigid, RecoversAnExactTransform) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  truth.translation() = Eigen::Vector3d(0.5, -1.5, 2.0);
+  CorrespondenceSums sums;
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector3d d(u(rng), u(rng), u(rng));
+    sums.add(d, truth * d);
+  }
+  const Eigen::Isometry3d t = solve_rigid(sums);
+  EXPECT_LT((t.matrix() - truth.matrix()).norm(), 1e-9);
+  EXPECT_NEAR(t.linear().determinant(), 1.0, 1e-12);
+}
+
+TEST(SolveRigid, NeverReturnsAReflection) {
+  // Points on a plane: the SVD's smallest singular value is zero and a reflection would fit as
+  // well; the solution must stay a rotation.
+  CorrespondenceSums sums;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) sums.add({double(i), double(j), 0.0}, {double(i), double(j), 0.0});
+  EXPECT_NEAR(solve_rigid(sums).linear().determinant(), 1.0, 1e-12);
+  EXPECT_TRUE(solve_rigid(CorrespondenceSums{}).isApprox(Eigen::Isometry3d::Identity()));
+}
+
+TEST(Icp, BothModesRegisterRoomScansFromAWrongGuess) {
+  const Pair p = room_pair();
+  const Eigen::Isometry3d guess = p.truth * planar(0.12, -0.08, 2.5 * kDeg);
+  std::vector<std::uint32_t> sel;
+  select_points(world_points(p.reading), Eigen::Vector3f(0, 0, 0.8f), Eigen::Vector3f::UnitZ(),
+                {.sampling_ratio = 2.0}, sel);
+  for (IcpMode mode : {IcpMode::kModified, IcpMode::kPlain}) {
+    IcpConfig config;
+    config.mode = mode;
+    Icp icp(config);
+    icp.set_model(world_points(p.model));
+    EXPECT_EQ(icp.model_size(), p.model.size());
+    const IcpResult r = icp.align(world_points(p.reading), sel, guess, {}, kPivot);
+    const Eigen::Isometry3d err = p.truth.inverse() * r.transform;
+    SCOPED_TRACE(mode == IcpMode::kPlain ? "plain" : "modified");
+    EXPECT_TRUE(r.converged);
+    EXPECT_LT(err.translation().norm(), 0.01);
+    EXPECT_LT(angle_of(err), 0.1 * kDeg);
+    EXPECT_LT(r.rmse_m, 0.05);  // 1 deg sampling: ~9 cm point spacing at 5 m
+    EXPECT_GT(r.correspondences, sel.size() / 2);
+    EXPECT_EQ(r.used, sel.size());
+  }
+}
+
+TEST(Icp, TheOdometryGatesShutOutAPersonTheModelDoesNotHave) {
+  Pair p = room_pair();
+  // A person-sized column of points 1.5 m in front of the reading's scanner (0.3..1.8 m above
+  // the floor), not in the model: far from every surface, so the gates drop it.
+  for (int i = 0; i < 2000; ++i) {
+    CloudPoint q;
+    q.world = Eigen::Vector3f(1.5f, 0.2f * float(i % 10) / 10.0f, 0.3f + 1.5f * float(i) / 2000.0f);
+    q.intensity = 0.3f;  // as bright as the walls: the geometric gates must catch it
+    p.reading.push(q);
+  }
+  const Eigen::Isometry3d guess = p.truth * planar(0.05, 0.05, 1.0 * kDeg);
+  Icp icp;
+  icp.set_model(world_points(p.model));
+  const IcpResult r = icp.align(world_points(p.reading), {}, guess, {}, kPivot);
+  const Eigen::Isometry3d err = p.truth.inverse() * r.transform;
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(err.translation().norm(), 0.01);
+  EXPECT_LT(angle_of(err), 0.1 * kDeg);
+  EXPECT_GE(r.rejected_region + r.rejected_size + r.rejected_direction, 1900u);
+}
+
+TEST(Icp, TheIntensityGateRejectsPairsOfDifferentReflectivity) {
+  Pair p = room_pair();
+  Icp icp;
+  icp.set_model(world_points(p.model));
+  const Eigen::Isometry3d guess = p.truth * planar(0.03, 0.0, 0.5 * kDeg);
+  const IcpResult same = icp.align(world_points(p.reading), {}, guess, {}, kPivot);
+  // Only pairs across the table's edges differ.
+  EXPECT_LT(same.rejected_intensity, same.correspondences / 20);
+  // The reading's walls turn bright: every wall pair now differs by 0.5 > epsilon; only the
+  // table's pairs remain.
+  for (float& i : p.reading.intensity) i = 0.8f;
+  const IcpResult bright = icp.align(world_points(p.reading), {}, guess, {}, kPivot);
+  EXPECT_GT(bright.rejected_intensity, same.correspondences / 2);
+  EXPECT_LT(bright.correspondences, same.correspondences / 2);
+  // Without intensities on the reading side the gate is off.
+  const IcpResult none = icp.align(world_points(p.reading, false), {}, guess, {}, kPivot);
+  EXPECT_EQ(none.rejected_intensity, 0u);
+}
+
+TEST(Icp, TheDirectionGateHoldsAPlanarRobotOnItsPlane) {
+  // The reading's floor is 20 cm lower than the model's (a mis-calibrated mount): plain ICP
+  // follows it; the modified one, told the robot is level (2 cm vertical, 0.2 deg tilt bounds),
+  // rejects the vertical error vectors (the walls still match) and stays on its plane.
+  Pair p = room_pair();
+  for (float& z : p.reading.z) z -= 0.20f;
+  Eigen::Isometry3d truth_shifted = p.truth;
+  truth_shifted.translation().z() += 0.20;
+  Icp modified({.noise_m = 0.01});  // the scans' range noise
+  modified.set_model(world_points(p.model));
+  const OdometryBounds level{.vertical_m = 0.02, .tilt_rad = 0.2 * kDeg};
+  const IcpResult r = modified.align(world_points(p.reading), {}, p.truth, level, kPivot);
+  EXPECT_GT(r.rejected_direction + r.rejected_region + r.rejected_size, 10000u);
+  EXPECT_LT(std::abs(r.transform.translation().z() - p.truth.translation().z()), 0.02);
+  Icp plain({.mode = IcpMode::kPlain});
+  plain.set_model(world_points(p.model));
+  const IcpResult q = plain.align(world_points(p.reading), {}, p.truth, {}, kPivot);
+  EXPECT_LT((q.transform.translation() - truth_shifted.translation()).norm(), 0.01);
+}
+
+TEST(Icp, FailsCleanlyWithoutAModelOrCorrespondences) {
+  const Pair p = room_pair();
+  Icp icp;
+  const IcpResult none = icp.align(world_points(p.reading), {}, p.truth);
+  EXPECT_FALSE(none.converged);
+  EXPECT_TRUE(none.transform.isApprox(p.truth));
+  icp.set_model(world_points(p.model));
+  // A guess 20 m off: nothing inside the bounds' region.
+  const Eigen::Isometry3d far = planar(20.0, 0.0, 0.0) * p.truth;
+  const IcpResult lost = icp.align(world_points(p.reading), {}, far, {}, kPivot);
+  EXPECT_FALSE(lost.converged);
+  EXPECT_LT(lost.correspondences, 20u);
+}
+
+}  // namespace
+}  // namespace yawscan::core::registration

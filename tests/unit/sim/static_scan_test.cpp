@@ -1,0 +1,132 @@
+// Stop-and-scan clouds from a world (sim/static_scan.hpp): the points are where the rays hit,
+// consistent between the sensor and world frames, the people are flagged; and the modified ICP
+// registers two office scans taken 1 m apart from a wrong odometry guess to within 1 cm and
+// 0.1 deg (issue 9's simulator figure).
+#include "yawscan/sim/static_scan.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "yawscan/core/registration/scan_pair.hpp"
+#include "yawscan/sim/world/world_loader.hpp"
+
+namespace yawscan::sim {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Eigen::Isometry3d planar(double x, double y, double yaw_deg) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(x, y, 0.0);
+  return t;
+}
+
+class OfficeScans : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto w = world::load_named_world("office");
+    ASSERT_TRUE(w) << w.error().message;
+    caster_ = new world::RayCaster(*w);
+  }
+  static void TearDownTestSuite() {
+    delete caster_;
+    caster_ = nullptr;
+  }
+  StaticScan scan(const Eigen::Isometry3d& pose, std::uint32_t seed, double time_s = 0.0) {
+    world::BeamModel beams({}, seed);
+    StaticScanConfig config;
+    config.mount = default_mount();
+    config.time_s = time_s;
+    return static_scan(*caster_, beams, config, pose);
+  }
+  static world::RayCaster* caster_;
+};
+world::RayCaster* OfficeScans::caster_ = nullptr;
+
+TEST_F(OfficeScans, PointsAreConsistentInBothFramesAndOnTheWorldsSurfaces) {
+  const Eigen::Isometry3d pose = planar(3.5, 7.6, 30.0);
+  const StaticScan s = scan(pose, 1);
+  ASSERT_GT(s.cloud.size(), 50000u);  // 360 x 181 beams, indoors nearly all return
+  ASSERT_EQ(s.dynamic.size(), s.cloud.size());
+  EXPECT_EQ(s.cloud.track.size(), 360u);
+  const Eigen::Isometry3d drive = pose * s.cloud.mount.drive_in_base;
+  std::size_t checked = 0, on_surface = 0;
+  for (std::size_t i = 0; i < s.cloud.size(); i += 97) {
+    const Eigen::Vector3d sensor(s.cloud.sx[i], s.cloud.sy[i], s.cloud.sz[i]);
+    const Eigen::Vector3d world(s.cloud.x[i], s.cloud.y[i], s.cloud.z[i]);
+    EXPECT_LT((drive * sensor - world).norm(), 1e-4) << i;
+    // Noise-free, the same beam lands on a surface within a few sigma of the noisy range.
+    const core::BeamRay ray =
+        core::beam_in_base(s.cloud.mount, s.cloud.theta_rad[i], s.cloud.phi_rad[i]);
+    const auto hit = caster_->cast(pose * ray.origin, pose.linear() * ray.direction, 80.0, 0.0);
+    ASSERT_TRUE(hit);
+    ++checked;
+    on_surface += std::abs(hit->range_m - double(s.cloud.range_m[i])) < 0.06;  // 10 mm noise
+  }
+  // The rest are mixed pixels at edges: between two surfaces.
+  EXPECT_GT(double(on_surface), 0.97 * double(checked));
+}
+
+TEST_F(OfficeScans, FlagsThePeoplesPoints) {
+  // At t = 0 the S2 walker stands at (7.7, 1.2); a scan from (7.7, 3.0) sees it.
+  const StaticScan s = scan(planar(7.7, 3.0, 0.0), 2);
+  const auto& world = caster_->world();
+  std::size_t people = 0, near_person = 0;
+  for (std::size_t i = 0; i < s.cloud.size(); ++i) {
+    if (!s.dynamic[i]) continue;
+    ++people;
+    double nearest = 1e9;
+    for (std::size_t k = 0; k < world.people.size(); ++k) {
+      const Eigen::Vector2d at = world.person_at(k, 0.0);
+      nearest = std::min(
+          nearest,
+          Eigen::Vector2d(double(s.cloud.x[i]) - at.x(), double(s.cloud.y[i]) - at.y()).norm());
+    }
+    near_person += nearest < 0.5;
+  }
+  // Mixed pixels between a person and the wall behind keep the flag of their centre ray.
+  EXPECT_GT(double(near_person), 0.95 * double(people));
+  EXPECT_GT(people, 100u);
+}
+
+TEST_F(OfficeScans, ModifiedIcpRegistersTwoScansToACentimetreAndATenthOfADegree) {
+  const Eigen::Isometry3d a = planar(3.5, 7.6, 0.0), b = planar(4.5, 7.75, 12.0);
+  const StaticScan ref = scan(a, 3), reading = scan(b, 4);
+  // The odometry's error: 8 cm, 5 cm, 2 deg, on the reading's stored pose.
+  StaticScan off = reading;
+  const Eigen::Isometry3d odo_error = planar(0.08, -0.05, 2.0);
+  const Eigen::Isometry3f move = (b * odo_error * b.inverse()).cast<float>();
+  for (std::size_t i = 0; i < off.cloud.size(); ++i) {
+    const Eigen::Vector3f p =
+        move * Eigen::Vector3f(off.cloud.x[i], off.cloud.y[i], off.cloud.z[i]);
+    off.cloud.x[i] = p.x();
+    off.cloud.y[i] = p.y();
+    off.cloud.z[i] = p.z();
+  }
+  const Eigen::Isometry3d odo = b * odo_error;
+  off.cloud.origin.translation = odo.translation();
+  off.cloud.origin.rotation = Eigen::Quaterniond(odo.linear());
+  for (auto mode : {core::registration::IcpMode::kModified, core::registration::IcpMode::kPlain}) {
+    core::registration::PairConfig config;
+    config.icp.mode = mode;
+    const auto r = core::registration::register_pair(ref.cloud, off.cloud, config);
+    const Eigen::Isometry3d err = b.inverse() * r.reading_pose;
+    SCOPED_TRACE(mode == core::registration::IcpMode::kPlain ? "plain" : "modified");
+    EXPECT_TRUE(r.icp.converged);
+    EXPECT_TRUE(r.intensity_used);
+    if (mode == core::registration::IcpMode::kModified) {
+      EXPECT_LT(err.translation().norm(), 0.01);
+      EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle(), 0.1 * kDeg);
+    }
+    std::printf("%s: error %.2f mm %.4f deg, %d iterations, rmse %.1f mm\n",
+                mode == core::registration::IcpMode::kPlain ? "plain" : "modified",
+                1e3 * err.translation().norm(), Eigen::AngleAxisd(err.linear()).angle() / kDeg,
+                r.icp.iterations, 1e3 * r.icp.rmse_m);
+  }
+}
+
+}  // namespace
+}  // namespace yawscan::sim

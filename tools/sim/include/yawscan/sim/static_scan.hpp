@@ -1,0 +1,42 @@
+// A whole 3D scan taken by a robot standing still (paper 000's stop-and-scan): every beam of
+// every line cast from the true pose through the beam model (noise, mixed pixels, intensity), the
+// people where they are at `time_s`. The cloud is what the daemon's assembler would make of it
+// with a perfect odometry: world and sensor points, range, angles, intensity, line and beam, the
+// base pose as its origin. For registration tests, benchmarks and the reconstruction loop's
+// ground truth; the real-time path runs the LMS and the drive instead (world_scene.hpp).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "yawscan/core/cloud.hpp"
+#include "yawscan/core/scanner_geometry.hpp"
+#include "yawscan/sim/world/beam_model.hpp"
+#include "yawscan/sim/world/ray_caster.hpp"
+
+namespace yawscan::sim {
+
+struct StaticScanConfig {
+  core::ScannerMount mount;
+  int lines = 360;  // drive positions over one turn_per_scan_rad()
+  int beams = 181;  // over the fan's 180 deg, both ends included
+  double min_range_m = 0.1;
+  double time_s = 0.0;  // simulated time: where the people are
+};
+
+// Which points hit a person (for the masking figures): one flag per cloud point.
+struct StaticScan {
+  core::Cloud cloud;
+  std::vector<bool> dynamic;
+};
+
+StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,
+                       const StaticScanConfig& config, const Eigen::Isometry3d& base_pose);
+
+// The daemon's default mount (config/yawscand.yaml): the drive 0.55 m above the base, 0.1 m
+// ahead, the LMS 0.1 m above the flange.
+core::ScannerMount default_mount();
+
+}  // namespace yawscan::sim

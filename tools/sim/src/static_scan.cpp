@@ -1,0 +1,58 @@
+#include "yawscan/sim/static_scan.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace yawscan::sim {
+
+core::ScannerMount default_mount() {
+  core::ScannerMount m;
+  m.drive_in_base.translation() = Eigen::Vector3d(0.1, 0.0, 0.55);
+  m.lms_in_drive = Eigen::Vector3d(0.0, 0.0, 0.1);
+  return m;
+}
+
+StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,
+                       const StaticScanConfig& config, const Eigen::Isometry3d& base_pose) {
+  StaticScan out;
+  core::Cloud& c = out.cloud;
+  c.pattern = config.mount.pattern;
+  c.mount = config.mount;
+  c.origin.rotation = Eigen::Quaterniond(base_pose.linear()).normalized();
+  c.origin.translation = base_pose.translation();
+  c.reserve(std::size_t(config.lines) * std::size_t(config.beams), std::size_t(config.lines));
+  out.dynamic.reserve(c.capacity());
+  const double turn = core::turn_per_scan_rad(config.mount.pattern);
+  const double max_range = beams.config().max_range_m;
+  for (int l = 0; l < config.lines; ++l) {
+    const double drive = turn * l / config.lines;
+    for (int b = 0; b < config.beams; ++b) {
+      const double beam = std::numbers::pi * b / std::max(1, config.beams - 1);
+      const core::BeamRay ray = core::beam_in_base(config.mount, drive, beam);
+      const Eigen::Vector3d o = base_pose * ray.origin;
+      const Eigen::Vector3d d = base_pose.linear() * ray.direction;
+      // The footprint's extra rays towards the neighbouring beams of the fan.
+      const Eigen::Vector3d across =
+          base_pose.linear() *
+          (core::beam_in_base(config.mount, drive, beam + 1e-3).direction - ray.direction)
+              .normalized();
+      const auto r = beams.measure(caster, o, d, config.time_s, across);
+      if (!r || r->range_m < config.min_range_m || r->range_m > max_range) continue;
+      core::CloudPoint p;
+      p.range_m = float(r->range_m);
+      p.theta_rad = float(drive);
+      p.phi_rad = float(beam);
+      p.intensity = float(r->intensity);
+      p.sensor = core::point_in_drive(config.mount, drive, beam, r->range_m).cast<float>();
+      p.world = (o + r->range_m * d).cast<float>();
+      p.line = std::uint32_t(l);
+      p.beam = std::uint16_t(b);
+      if (c.push(p)) out.dynamic.push_back(r->dynamic);
+    }
+    core::StampedPose pose = c.origin;
+    c.push_track(pose);
+  }
+  return out;
+}
+
+}  // namespace yawscan::sim
