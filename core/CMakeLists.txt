@@ -3,7 +3,7 @@ yawscan_library(yawscan_core
   SOURCES src/error.cpp src/latency_histogram.cpp src/scan_clock.cpp
           src/device_clock.cpp src/dead_reckoning.cpp src/scanner_geometry.cpp src/near_miss.cpp
           src/cloud.cpp src/pose_buffer.cpp src/angle_history.cpp
-          src/move_compensation.cpp src/scan_builder.cpp src/shadow_filter.cpp
+          src/move_compensation.cpp src/scan_builder.cpp src/shadow_filter.cpp src/dynamic_mask.cpp
           src/formats/codec_util.cpp src/formats/cloud_format.cpp src/formats/ply.cpp
           src/formats/pcd.cpp src/formats/three_dtk.cpp src/formats/csv.cpp
           src/formats/pose_text.cpp

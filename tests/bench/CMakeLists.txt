@@ -38,3 +38,7 @@ yawscan_target_options(line_extraction_bench)
 add_executable(line_slam_bench line_slam_bench.cpp)
 target_link_libraries(line_slam_bench PRIVATE yawscan_core benchmark::benchmark)
 yawscan_target_options(line_slam_bench)
+
+add_executable(registration_bench registration_bench.cpp)
+target_link_libraries(registration_bench PRIVATE yawscan_sim benchmark::benchmark)
+yawscan_target_options(registration_bench)

@@ -85,6 +85,7 @@ void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> sele
   tree_.reset();
   model_.clear();
   model_intensity_.clear();
+  model_source_.clear();
   const std::size_t n = selection.empty() ? model.size : selection.size();
   model_.reserve(n);
   if (model.has_intensity()) model_intensity_.reserve(n);
@@ -93,36 +94,93 @@ void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> sele
     const Eigen::Vector3f p = model.at(i);
     if (!p.allFinite()) continue;
     model_.push_back(p);
+    model_source_.push_back(std::uint32_t(i));
     if (model.has_intensity()) model_intensity_.push_back(model.intensity[i]);
   }
   model_normal_.clear();
   if (model_.empty()) return;
   tree_ = std::make_unique<Tree>(&model_);
   if (!config_.project_to_surface || config_.mode == IcpMode::kPlain) return;
+  model_normal_.assign(model_.size(), Eigen::Vector3f::Zero());
+  if (model.organised())
+    grid_normals(model);
+  else
+    tree_normals();
+}
+
+// The PCA normal of `pts` (n >= 3), or zero where the plane is not determined: thin across
+// compared with its narrower extent along the surface (a scan line's collinear samples, or two
+// lines at grazing incidence, tilt the normal by the noise over that extent).
+Eigen::Vector3f Icp::plane_normal(const Eigen::Vector3f* pts, std::size_t n) const {
+  if (n < 3) return Eigen::Vector3f::Zero();
+  Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+  for (std::size_t q = 0; q < n; ++q) mean += pts[q];
+  mean /= float(n);
+  Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+  for (std::size_t q = 0; q < n; ++q) {
+    const Eigen::Vector3f d = pts[q] - mean;
+    cov.noalias() += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
+  eig.computeDirect(cov);
+  const Eigen::Vector3f lambda = eig.eigenvalues();  // ascending
+  if (!(lambda.sum() > 0.0f) || lambda[0] > float(config_.max_thickness_ratio) * lambda[1])
+    return Eigen::Vector3f::Zero();
+  return eig.eigenvectors().col(0).normalized();
+}
+
+// Unorganised models: the normal_neighbours nearest points in the KD-tree.
+void Icp::tree_normals() {
   const std::size_t k = std::size_t(std::clamp(config_.normal_neighbours, 3, 64));
   std::vector<std::uint32_t> idx(k);
   std::vector<float> dist(k);
-  model_normal_.assign(model_.size(), Eigen::Vector3f::Zero());
+  std::vector<Eigen::Vector3f> pts(k);
   for (std::size_t i = 0; i < model_.size(); ++i) {
     const std::size_t found = tree_->index.knnSearch(model_[i].data(), k, idx.data(), dist.data());
-    if (found < 3) continue;
-    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-    for (std::size_t q = 0; q < found; ++q) mean += model_[idx[q]];
-    mean /= float(found);
-    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
-    for (std::size_t q = 0; q < found; ++q) {
-      const Eigen::Vector3f d = model_[idx[q]] - mean;
-      cov.noalias() += d * d.transpose();
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
-    eig.computeDirect(cov);
-    const Eigen::Vector3f lambda = eig.eigenvalues();  // ascending
-    const float sum = lambda.sum();
-    // A determined plane: thin across compared with its narrower extent along the surface (a
-    // scan line's collinear samples, or two lines at grazing incidence, tilt the normal by the
-    // noise over that extent).
-    if (!(sum > 0.0f) || lambda[0] > float(config_.max_thickness_ratio) * lambda[1]) continue;
-    model_normal_[i] = eig.eigenvectors().col(0).normalized();
+    for (std::size_t q = 0; q < found; ++q) pts[q] = model_[idx[q]];
+    model_normal_[i] = plane_normal(pts.data(), found);
+  }
+}
+
+// Organised models: the 5 x 5 window of lines and beams around each point, those within three
+// times the distance of the nearest of its 8 direct neighbours (not across a depth edge).
+void Icp::grid_normals(const PointsView& model) {
+  std::uint32_t lines = 0, beams = 0;
+  for (std::size_t k = 0; k < model_source_.size(); ++k) {
+    lines = std::max(lines, model.line[model_source_[k]] + 1);
+    beams = std::max(beams, std::uint32_t(model.beam[model_source_[k]]) + 1);
+  }
+  std::vector<std::int32_t> grid(std::size_t(lines) * beams, -1);
+  for (std::size_t k = 0; k < model_source_.size(); ++k) {
+    const std::size_t i = model_source_[k];
+    grid[std::size_t(model.line[i]) * beams + model.beam[i]] = std::int32_t(k);
+  }
+  constexpr int kHalf = 2;
+  Eigen::Vector3f pts[(2 * kHalf + 1) * (2 * kHalf + 1)];
+  for (std::size_t k = 0; k < model_.size(); ++k) {
+    const std::size_t i = model_source_[k];
+    const int l0 = int(model.line[i]), b0 = int(model.beam[i]);
+    float nearest_sq = std::numeric_limits<float>::infinity();
+    for (int dl = -1; dl <= 1; ++dl)
+      for (int db = -1; db <= 1; ++db) {
+        const int l = l0 + dl, b = b0 + db;
+        if ((dl == 0 && db == 0) || l < 0 || b < 0 || l >= int(lines) || b >= int(beams)) continue;
+        const std::int32_t j = grid[std::size_t(l) * beams + std::size_t(b)];
+        if (j >= 0)
+          nearest_sq = std::min(nearest_sq, (model_[std::size_t(j)] - model_[k]).squaredNorm());
+      }
+    if (!std::isfinite(nearest_sq)) continue;
+    const float limit_sq = 9.0f * nearest_sq;
+    std::size_t n = 0;
+    for (int dl = -kHalf; dl <= kHalf; ++dl)
+      for (int db = -kHalf; db <= kHalf; ++db) {
+        const int l = l0 + dl, b = b0 + db;
+        if (l < 0 || b < 0 || l >= int(lines) || b >= int(beams)) continue;
+        const std::int32_t j = grid[std::size_t(l) * beams + std::size_t(b)];
+        if (j >= 0 && (model_[std::size_t(j)] - model_[k]).squaredNorm() <= limit_sq)
+          pts[n++] = model_[std::size_t(j)];
+      }
+    if (n >= 5) model_normal_[k] = plane_normal(pts, n);
   }
 }
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "yawscan/core/dynamic_mask.hpp"
 #include "yawscan/core/registration/scan_pair.hpp"
 #include "yawscan/sim/world/world_loader.hpp"
 
@@ -71,7 +72,7 @@ TEST_F(OfficeScans, PointsAreConsistentInBothFramesAndOnTheWorldsSurfaces) {
 }
 
 TEST_F(OfficeScans, FlagsThePeoplesPoints) {
-  // At t = 0 the S2 walker stands at (7.7, 1.2); a scan from (7.7, 3.0) sees it.
+  // At t = 0 the S2 walker starts at (7.7, 1.2); a scan from (7.7, 3.0) sees it walk.
   const StaticScan s = scan(planar(7.7, 3.0, 0.0), 2);
   const auto& world = caster_->world();
   std::size_t people = 0, near_person = 0;
@@ -80,7 +81,7 @@ TEST_F(OfficeScans, FlagsThePeoplesPoints) {
     ++people;
     double nearest = 1e9;
     for (std::size_t k = 0; k < world.people.size(); ++k) {
-      const Eigen::Vector2d at = world.person_at(k, 0.0);
+      const Eigen::Vector2d at = world.person_at(k, double(s.cloud.time_ns[i]) * 1e-9);
       nearest = std::min(
           nearest,
           Eigen::Vector2d(double(s.cloud.x[i]) - at.x(), double(s.cloud.y[i]) - at.y()).norm());
@@ -126,6 +127,53 @@ TEST_F(OfficeScans, ModifiedIcpRegistersTwoScansToACentimetreAndATenthOfADegree)
                 1e3 * err.translation().norm(), Eigen::AngleAxisd(err.linear()).angle() / kDeg,
                 r.icp.iterations, 1e3 * r.icp.rmse_m);
   }
+}
+
+// Paper 000 §6.1's horizontal mask against the simulator's people (their points are known): scans
+// from three places while a walker passes, at the LMS's 75 lines a second. Prints the fractions of
+// mover points removed and of static points wrongly removed for each mask width (BENCHMARKS.md).
+TEST_F(OfficeScans, TheHorizontalMaskRemovesMoversAndKeepsTheScene) {
+  struct Place {
+    Eigen::Isometry3d pose;
+    double time_s;
+  };
+  const Place places[] = {{planar(7.7, 3.0, 0.0), 0.0},     // S2's walker round the table
+                          {planar(9.0, 7.6, 0.0), 22.0},    // the corridor's, at 1.4 m/s
+                          {planar(3.0, 10.5, 90.0), 4.0}};  // N1's
+  std::vector<StaticScan> scans;
+  for (std::size_t k = 0; k < std::size(places); ++k) {
+    world::BeamModel beams({}, 10 + std::uint32_t(k));
+    StaticScanConfig config;
+    config.mount = default_mount();
+    config.time_s = places[k].time_s;
+    scans.push_back(static_scan(*caster_, beams, config, places[k].pose));
+  }
+  std::vector<std::int32_t> grid;
+  std::vector<std::uint8_t> masked;
+  std::vector<double> removed_by_width;
+  for (int width : {1, 2, 3, 5, 8, 12}) {
+    std::size_t movers = 0, movers_removed = 0, statics = 0, statics_removed = 0;
+    for (const StaticScan& s : scans) {
+      core::DynamicMaskConfig config;
+      config.max_width_lines = width;
+      core::mask_dynamic(s.cloud, config, grid, masked);
+      for (std::size_t i = 0; i < s.cloud.size(); ++i) {
+        (s.dynamic[i] ? movers : statics) += 1;
+        if (masked[i]) (s.dynamic[i] ? movers_removed : statics_removed) += 1;
+      }
+    }
+    ASSERT_GT(movers, 200u);
+    const double removed = double(movers_removed) / double(movers);
+    const double lost = double(statics_removed) / double(statics);
+    std::printf("mask width %2d lines: movers removed %.3f (%zu of %zu), static removed %.4f\n",
+                width, removed, movers_removed, movers, lost);
+    removed_by_width.push_back(removed);
+    EXPECT_LT(lost, 0.02) << width;
+  }
+  // At 75 lines a second a walker stays in view for many lines (7-15 at 3 m), so the narrow
+  // mask catches only the edges of their band (docs/registration.md); wider masks catch more.
+  EXPECT_GT(removed_by_width.front(), 0.0);
+  EXPECT_GT(removed_by_width.back(), 2.0 * removed_by_width[2]);
 }
 
 }  // namespace

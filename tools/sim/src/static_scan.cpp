@@ -20,12 +20,14 @@ StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,
   c.mount = config.mount;
   c.origin.rotation = Eigen::Quaterniond(base_pose.linear()).normalized();
   c.origin.translation = base_pose.translation();
+  c.origin.time = core::mono_from_ns(std::int64_t(std::llround(config.time_s * 1e9)));
   c.reserve(std::size_t(config.lines) * std::size_t(config.beams), std::size_t(config.lines));
   out.dynamic.reserve(c.capacity());
   const double turn = core::turn_per_scan_rad(config.mount.pattern);
   const double max_range = beams.config().max_range_m;
   for (int l = 0; l < config.lines; ++l) {
     const double drive = turn * l / config.lines;
+    const double t = config.time_s + l * config.line_period_s;
     for (int b = 0; b < config.beams; ++b) {
       const double beam = std::numbers::pi * b / std::max(1, config.beams - 1);
       const core::BeamRay ray = core::beam_in_base(config.mount, drive, beam);
@@ -36,7 +38,7 @@ StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,
           base_pose.linear() *
           (core::beam_in_base(config.mount, drive, beam + 1e-3).direction - ray.direction)
               .normalized();
-      const auto r = beams.measure(caster, o, d, config.time_s, across);
+      const auto r = beams.measure(caster, o, d, t, across);
       if (!r || r->range_m < config.min_range_m || r->range_m > max_range) continue;
       core::CloudPoint p;
       p.range_m = float(r->range_m);
@@ -45,11 +47,13 @@ StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,
       p.intensity = float(r->intensity);
       p.sensor = core::point_in_drive(config.mount, drive, beam, r->range_m).cast<float>();
       p.world = (o + r->range_m * d).cast<float>();
+      p.time = core::mono_from_ns(std::int64_t(std::llround(t * 1e9)));
       p.line = std::uint32_t(l);
       p.beam = std::uint16_t(b);
       if (c.push(p)) out.dynamic.push_back(r->dynamic);
     }
     core::StampedPose pose = c.origin;
+    pose.time = core::mono_from_ns(std::int64_t(std::llround(t * 1e9)));
     c.push_track(pose);
   }
   return out;

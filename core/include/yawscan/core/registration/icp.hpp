@@ -50,7 +50,8 @@ struct IcpConfig {
   double accelerate_angle_rad = 0.175;  // 10 deg
   double accelerate_max = 10.0;
   // The closest point on the model's surface rather than the nearest sample: each model point's
-  // tangent plane (the PCA normal of its `normal_neighbours` nearest points, where they are thin
+  // tangent plane (the PCA normal of its neighbours — in line and beam for an organised scan,
+  // else its `normal_neighbours` nearest points — where they are thin
   // across compared with their narrower extent along the surface: lambda_min <=
   // max_thickness_ratio x lambda_mid) takes the reading point's foot
   // on it as the correspondence; elsewhere (edges, clutter) the sample itself. Removes the pull of
@@ -107,10 +108,15 @@ class Icp {
 
  private:
   struct Tree;
+  Eigen::Vector3f plane_normal(const Eigen::Vector3f* pts, std::size_t n) const;
+  void tree_normals();
+  void grid_normals(const PointsView& model);
+
   IcpConfig config_;
   std::vector<Eigen::Vector3f> model_;
   std::vector<float> model_intensity_;
   std::vector<Eigen::Vector3f> model_normal_;  // zero where the surface is not planar
+  std::vector<std::uint32_t> model_source_;    // each model point's index in the view
   std::unique_ptr<Tree> tree_;
   // Per reading point, reused between calls: the odometry's prediction, the region radius and
   // the inverse covariance of the allowed error (upper triangle).

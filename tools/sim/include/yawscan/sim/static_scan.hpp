@@ -1,9 +1,9 @@
 // A whole 3D scan taken by a robot standing still (paper 000's stop-and-scan): every beam of
 // every line cast from the true pose through the beam model (noise, mixed pixels, intensity), the
-// people where they are at `time_s`. The cloud is what the daemon's assembler would make of it
-// with a perfect odometry: world and sensor points, range, angles, intensity, line and beam, the
-// base pose as its origin. For registration tests, benchmarks and the reconstruction loop's
-// ground truth; the real-time path runs the LMS and the drive instead (world_scene.hpp).
+// people where they are when the line is measured. The cloud is what the daemon's assembler would
+// make of it with a perfect odometry: world and sensor points, range, angles, intensity, line and
+// beam, the base pose as its origin. For registration tests, benchmarks and the reconstruction
+// loop's ground truth; the real-time path runs the LMS and the drive instead (world_scene.hpp).
 #pragma once
 
 #include <cstdint>
@@ -23,7 +23,10 @@ struct StaticScanConfig {
   int lines = 360;  // drive positions over one turn_per_scan_rad()
   int beams = 181;  // over the fan's 180 deg, both ends included
   double min_range_m = 0.1;
-  double time_s = 0.0;  // simulated time: where the people are
+  double time_s = 0.0;  // simulated time of the first line: where the people are
+  // Each line is measured this much after the one before (the LMS's 75 Hz): the people walk on
+  // during the scan, as they do past a real one. 0: all at time_s.
+  double line_period_s = 1.0 / 75.0;
 };
 
 // Which points hit a person (for the masking figures): one flag per cloud point.

@@ -1,0 +1,127 @@
+// Google Benchmark for registration (core/registration/) on one thread: two stop-and-scan yawing
+// scans of the office (360 lines x 181 beams, ~65k points each) 1 m and 12 deg apart, the reading's
+// odometry off by 8 cm, 5 cm and 2 deg. Point selection, model preparation (KD-tree + normals),
+// and the registration itself, modified and plain; the counters give the remaining error.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <numbers>
+#include <vector>
+
+#include "yawscan/core/registration/icp.hpp"
+#include "yawscan/core/registration/point_selection.hpp"
+#include "yawscan/sim/static_scan.hpp"
+#include "yawscan/sim/world/world_loader.hpp"
+
+namespace yawscan::core::registration {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Eigen::Isometry3d planar(double x, double y, double yaw_deg) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(x, y, 0.0);
+  return t;
+}
+
+struct Fixture {
+  Cloud model, reading;
+  Eigen::Isometry3d truth, guess;  // reading -> model
+  std::vector<std::uint32_t> selected;
+};
+
+const Fixture& fixture() {
+  static Fixture f = [] {
+    Fixture x;
+    auto world = sim::world::load_named_world("office");
+    if (!world) std::abort();
+    const sim::world::RayCaster caster(*world);
+    sim::StaticScanConfig config;
+    config.mount = sim::default_mount();
+    const Eigen::Isometry3d a = planar(3.5, 7.6, 0.0), b = planar(4.5, 7.75, 12.0);
+    sim::world::BeamModel beams_a({}, 3), beams_b({}, 4);
+    x.model = sim::static_scan(caster, beams_a, config, a).cloud;
+    x.reading = sim::static_scan(caster, beams_b, config, b).cloud;
+    x.truth = Eigen::Isometry3d::Identity();  // both clouds are in the world frame
+    x.guess = b * planar(0.08, -0.05, 2.0) * b.inverse();
+    select_points(world_points(x.reading), b.translation().cast<float>(), Eigen::Vector3f::UnitZ(),
+                  {.sampling_ratio = 2.0}, x.selected);
+    return x;
+  }();
+  return f;
+}
+
+void BM_SelectPoints(benchmark::State& state) {
+  const Fixture& f = fixture();
+  std::vector<std::uint32_t> out;
+  out.reserve(f.reading.size());
+  PointSelectionConfig config;
+  config.sampling_ratio = double(state.range(0));
+  PointSelectionStats stats;
+  for (auto _ : state) {
+    stats = select_points(world_points(f.reading), f.reading.origin.translation.cast<float>(),
+                          Eigen::Vector3f::UnitZ(), config, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["points"] = double(f.reading.size());
+  state.counters["kept"] = double(stats.kept);
+}
+BENCHMARK(BM_SelectPoints)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+
+// set_model: the packed copy and the KD-tree (plain) plus the normals (modified).
+void BM_SetModel(benchmark::State& state) {
+  const Fixture& f = fixture();
+  IcpConfig config;
+  config.mode = state.range(0) ? IcpMode::kModified : IcpMode::kPlain;
+  for (auto _ : state) {
+    Icp icp(config);
+    icp.set_model(world_points(f.model));
+    benchmark::DoNotOptimize(icp.model_size());
+  }
+  state.counters["points"] = double(f.model.size());
+  state.SetLabel(state.range(0) ? "tree + normals" : "tree");
+}
+BENCHMARK(BM_SetModel)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// align() against a prepared model with the reading's points selected at n_sd = range(1) and
+// thinned to range(2) cm cubes; the counters: iterations, error (mm, deg).
+void BM_Align(benchmark::State& state) {
+  const Fixture& f = fixture();
+  IcpConfig config;
+  config.mode = state.range(0) ? IcpMode::kModified : IcpMode::kPlain;
+  Icp icp(config);
+  icp.set_model(world_points(f.model));
+  const Eigen::Vector3d pivot = f.reading.origin.translation;
+  std::vector<std::uint32_t> selected;
+  PointSelectionConfig selection;
+  selection.sampling_ratio = double(state.range(1));
+  selection.voxel_m = double(state.range(2)) / 100.0;
+  select_points(world_points(f.reading), pivot.cast<float>(), Eigen::Vector3f::UnitZ(), selection,
+                selected);
+  IcpResult r;
+  for (auto _ : state) {
+    r = icp.align(world_points(f.reading), selected, f.guess, {}, pivot);
+    benchmark::DoNotOptimize(r.rmse_m);
+  }
+  const Eigen::Isometry3d err = f.truth.inverse() * r.transform;
+  state.counters["iterations"] = r.iterations;
+  state.counters["selected"] = double(selected.size());
+  state.counters["err_mm"] = 1e3 * err.translation().norm();
+  state.counters["err_deg"] = Eigen::AngleAxisd(err.linear()).angle() / kDeg;
+  state.SetLabel(state.range(0) ? "modified" : "plain");
+}
+BENCHMARK(BM_Align)
+    ->Args({1, 2, 0})
+    ->Args({0, 2, 0})
+    ->Args({1, 4, 0})
+    ->Args({1, 2, 10})
+    ->Args({1, 4, 20})
+    ->Args({1, 8, 20})
+    ->Args({0, 4, 20})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace yawscan::core::registration
+
+BENCHMARK_MAIN();
