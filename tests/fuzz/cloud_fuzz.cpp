@@ -1,4 +1,5 @@
-// libFuzzer target: every cloud reader on arbitrary bytes; the first byte picks CSV (4), else
+// libFuzzer target: every cloud reader on arbitrary bytes; the first byte picks a pose text (5),
+// a slam6D .frames file (6), CSV (4), else
 // (modulo 4, as the seeds were made) PLY, PCD, a 3DTK scan (fixed pose) or a 3DTK pose + scan
 // (split at the first NUL). Readers refuse with a message or return a consistent cloud, which
 // then encodes and reads back in every format.
@@ -12,6 +13,7 @@
 #include "yawscan/core/formats/csv.hpp"
 #include "yawscan/core/formats/pcd.hpp"
 #include "yawscan/core/formats/ply.hpp"
+#include "yawscan/core/formats/pose_text.hpp"
 #include "yawscan/core/formats/three_dtk.hpp"
 
 using namespace yawscan::core;
@@ -98,6 +100,20 @@ void check_round_trips(const Cloud& c) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const std::string_view bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
+  if (data[0] == 5 || data[0] == 6) {  // the pose texts: a pose or nothing, never a crash
+    const auto pose = data[0] == 5 ? parse_pose_text(bytes) : decode_3dtk_frames(bytes);
+    if (!pose) {
+      check(pose.error().code == ErrorCode::kParse && !pose.error().message.empty());
+      return 0;
+    }
+    check(pose->matrix().allFinite());
+    check(std::fabs(pose->linear().determinant() - 1.0) < 1e-6);
+    if (data[0] == 5) {
+      const auto again = parse_pose_text(format_pose_text(*pose));
+      check(again && again->isApprox(*pose, 1e-6));
+    }
+    return 0;
+  }
   Expected<Cloud> cloud;
   switch (data[0] == 4 ? 4 : data[0] % 4) {
     case 0:

@@ -3,7 +3,7 @@
 # ground truth) take the lock `simulated_world`: two at once on 2 cores (under a sanitizer) load
 # the machine so that the scans' timing and so their accuracy suffer.
 yawscan_test(daemon_hil_tests
-  SOURCES process.cpp daemon_process_test.cpp
+  SOURCES process.cpp daemon_process_test.cpp register_command_test.cpp
   LIBS nlohmann_json::nlohmann_json LABEL hil)
 add_dependencies(daemon_hil_tests yawscand yawscanctl yawscan-sim-lms)
 

@@ -1,5 +1,6 @@
 #include "yawscan/core/formats/pose_text.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -68,8 +69,12 @@ Expected<Eigen::Isometry3d> parse_pose_text(std::string_view text) {
 }
 
 std::string format_pose_text(const Eigen::Isometry3d& pose) {
-  // R = Rz(yaw) Ry(pitch) Rx(roll): Eigen's eulerAngles(2, 1, 0) gives (yaw, pitch, roll).
-  const Eigen::Vector3d e = pose.linear().eulerAngles(2, 1, 0);
+  // R = Rz(yaw) Ry(pitch) Rx(roll), pitch in [-90, 90] deg (Eigen's eulerAngles() may return
+  // the equivalent triple with angles near 180 deg instead).
+  const Eigen::Matrix3d& r = pose.linear();
+  const double pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(r(2, 1), r(2, 2)), yaw = std::atan2(r(1, 0), r(0, 0));
+  const Eigen::Vector3d e(yaw, pitch, roll);
   std::string out;
   const double values[6] = {pose.translation().x(),
                             pose.translation().y(),

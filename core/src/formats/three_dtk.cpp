@@ -7,6 +7,8 @@
 #include <numbers>
 #include <optional>
 
+#include <Eigen/SVD>
+
 #include "codec_util.hpp"
 
 namespace yawscan::core::formats {
@@ -143,6 +145,9 @@ Expected<Eigen::Isometry3d> decode_3dtk_frames(std::string_view text) {
           "3DTK .frames line " + std::to_string(n) +
           ": not a rigid transform (rotation not orthonormal or last row not 0 0 0 1)");
     }
+    // Printed with 6 digits: the nearest rotation (SVD), so that the result is exactly rigid.
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    m.topLeftCorner<3, 3>() = svd.matrixU() * svd.matrixV().transpose();
     last = m;
   }
   if (!last) return parse_error("3DTK .frames: no frame in the file");

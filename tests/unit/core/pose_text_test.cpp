@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <numbers>
 
 namespace yawscan::core::formats {
@@ -36,6 +37,19 @@ TEST(PoseText, FormatsPosesThatReadBack) {
   const auto again = parse_pose_text(format_pose_text(*p));
   ASSERT_TRUE(again) << again.error().message;
   EXPECT_TRUE(again->isApprox(*p, 1e-12));
+}
+
+TEST(PoseText, FormatsSmallAnglesAsSmallAngles) {
+  const auto p = parse_pose_text("1,2,3,-0.3,0.5,-0.2");
+  ASSERT_TRUE(p);
+  const std::string text = format_pose_text(*p);
+  double v[6];
+  ASSERT_EQ(std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4],
+                        &v[5]),
+            6);
+  EXPECT_NEAR(v[3], -0.3, 1e-9);
+  EXPECT_NEAR(v[4], 0.5, 1e-9);
+  EXPECT_NEAR(v[5], -0.2, 1e-9);
 }
 
 TEST(PoseText, RefusesWhatIsNoPose) {
