@@ -10,16 +10,19 @@ DynamicMaskStats mask_dynamic(const Cloud& cloud, const DynamicMaskConfig& confi
   DynamicMaskStats stats;
   masked.assign(cloud.size(), 0);
   if (config.max_width_lines <= 0 || cloud.empty()) return stats;
-  std::uint32_t lines = 0, beams = 0;
+  std::uint64_t max_line = 0, max_beam = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    lines = std::max(lines, cloud.line[i] + 1);
-    beams = std::max(beams, std::uint32_t(cloud.beam[i]) + 1);
+    max_line = std::max<std::uint64_t>(max_line, cloud.line[i]);
+    max_beam = std::max<std::uint64_t>(max_beam, cloud.beam[i]);
   }
+  // Line numbers from a file can be anything: a grid far larger than the cloud is no scan.
+  if ((max_line + 1) * (max_beam + 1) > 4 * std::uint64_t(cloud.size()) + (1u << 20)) return stats;
+  const std::uint32_t lines = std::uint32_t(max_line + 1), beams = std::uint32_t(max_beam + 1);
   grid.assign(std::size_t(lines) * beams, -1);
   for (std::size_t i = 0; i < cloud.size(); ++i)
     grid[std::size_t(cloud.line[i]) * beams + cloud.beam[i]] = std::int32_t(i);
 
-  const int n_lines = int(lines), width = config.max_width_lines;
+  const int n_lines = int(lines), width = std::min(config.max_width_lines, n_lines);
   auto at = [&](int l, std::uint32_t b) -> std::int32_t {
     if (config.wrap) {
       l = ((l % n_lines) + n_lines) % n_lines;

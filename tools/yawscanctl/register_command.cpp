@@ -182,11 +182,12 @@ void add_register_command(CLI::App& app, Action& action) {
   c->add_option("--sampling-ratio", args.sampling_ratio, "n_sd of the point selection (>= 1)")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
-  c->add_option("--voxel", args.voxel_m, "thin the reading to a point per cube of this edge (m)")
-      ->check(CLI::Range(0.0, 10.0))
+  c->add_option("--voxel", args.voxel_m,
+                "thin the reading to a point per cube of this edge (m; 0 off, else >= 0.01)")
+      ->check(CLI::Range(0.0, 10.0) & !CLI::Range(1e-12, 0.00999))
       ->capture_default_str();
   c->add_option("--model-voxel", args.model_voxel_m, "the same for the reference (m)")
-      ->check(CLI::Range(0.0, 10.0))
+      ->check(CLI::Range(0.0, 10.0) & !CLI::Range(1e-12, 0.00999))
       ->capture_default_str();
   c->add_option("--min-range", args.min_range_m,
                 "reading points nearer the scanner unused (m): the robot itself")

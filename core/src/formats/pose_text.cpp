@@ -51,8 +51,9 @@ Expected<Eigen::Isometry3d> parse_pose_text(std::string_view text) {
     Eigen::Matrix4d m;
     for (int k = 0; k < 16; ++k) m(k / 4, k % 4) = v[std::size_t(k)];
     const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
-    if ((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0.0 ||
-        m.row(3).head<3>().norm() != 0.0 || m(3, 3) != 1.0) {
+    // Written so that NaN (1e200 squared minus itself) fails them too.
+    if (!((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() <= 1e-6) ||
+        !(r.determinant() > 0.0) || m.row(3).head<3>().norm() != 0.0 || m(3, 3) != 1.0) {
       return parse_error("pose " + detail::quoted(text) +
                          ": not a rigid 4x4 transform (rotation not orthonormal or last row "
                          "not 0 0 0 1)");

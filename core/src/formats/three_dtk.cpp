@@ -139,8 +139,10 @@ Expected<Eigen::Isometry3d> decode_3dtk_frames(std::string_view text) {
       m(k % 4, k / 4) = *d;  // column-major
     }
     const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
-    if ((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-4 || r.determinant() < 0.0 ||
-        m.row(3).head<3>().norm() > 1e-9 || std::abs(m(3, 3) - 1.0) > 1e-9) {
+    // Written so that NaN (1e200 squared minus itself) fails them too.
+    if (!((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() <= 1e-4) ||
+        !(r.determinant() > 0.0) || !(m.row(3).head<3>().norm() <= 1e-9) ||
+        !(std::abs(m(3, 3) - 1.0) <= 1e-9)) {
       return parse_error(
           "3DTK .frames line " + std::to_string(n) +
           ": not a rigid transform (rotation not orthonormal or last row not 0 0 0 1)");

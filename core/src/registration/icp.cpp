@@ -11,10 +11,13 @@
 namespace yawscan::core::registration {
 namespace {
 
+// Over the model's packed points by their buffer (which a move of the Icp keeps), not by the
+// vector object (which a move relocates).
 struct PackedAdaptor {
-  const std::vector<Eigen::Vector3f>* points;
-  std::size_t kdtree_get_point_count() const { return points->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const { return (*points)[i][int(dim)]; }
+  const Eigen::Vector3f* points;
+  std::size_t count;
+  std::size_t kdtree_get_point_count() const { return count; }
+  float kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][int(dim)]; }
   template <class Box>
   bool kdtree_get_bbox(Box&) const {
     return false;
@@ -46,8 +49,9 @@ float mahalanobis_sq(const float info[6], const Eigen::Vector3f& e) {
 struct Icp::Tree {
   PackedAdaptor adaptor;
   KdTree index;
-  explicit Tree(const std::vector<Eigen::Vector3f>* points)
-      : adaptor{points}, index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {
+  explicit Tree(const std::vector<Eigen::Vector3f>& points)
+      : adaptor{points.data(), points.size()},
+        index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {
     index.buildIndex();
   }
 };
@@ -99,13 +103,10 @@ void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> sele
   }
   model_normal_.clear();
   if (model_.empty()) return;
-  tree_ = std::make_unique<Tree>(&model_);
+  tree_ = std::make_unique<Tree>(model_);
   if (!config_.project_to_surface || config_.mode == IcpMode::kPlain) return;
   model_normal_.assign(model_.size(), Eigen::Vector3f::Zero());
-  if (model.organised())
-    grid_normals(model);
-  else
-    tree_normals();
+  if (!model.organised() || !grid_normals(model)) tree_normals();
 }
 
 // The PCA normal of `pts` (n >= 3), or zero where the plane is not determined: thin across
@@ -144,12 +145,15 @@ void Icp::tree_normals() {
 
 // Organised models: the 5 x 5 window of lines and beams around each point, those within three
 // times the distance of the nearest of its 8 direct neighbours (not across a depth edge).
-void Icp::grid_normals(const PointsView& model) {
-  std::uint32_t lines = 0, beams = 0;
+bool Icp::grid_normals(const PointsView& model) {
+  std::uint64_t max_line = 0, max_beam = 0;
   for (std::size_t k = 0; k < model_source_.size(); ++k) {
-    lines = std::max(lines, model.line[model_source_[k]] + 1);
-    beams = std::max(beams, std::uint32_t(model.beam[model_source_[k]]) + 1);
+    max_line = std::max<std::uint64_t>(max_line, model.line[model_source_[k]]);
+    max_beam = std::max<std::uint64_t>(max_beam, model.beam[model_source_[k]]);
   }
+  // Line numbers from a file can be anything: a grid far larger than the cloud is no scan.
+  if ((max_line + 1) * (max_beam + 1) > 4 * std::uint64_t(model_.size()) + (1u << 20)) return false;
+  const std::uint32_t lines = std::uint32_t(max_line + 1), beams = std::uint32_t(max_beam + 1);
   std::vector<std::int32_t> grid(std::size_t(lines) * beams, -1);
   for (std::size_t k = 0; k < model_source_.size(); ++k) {
     const std::size_t i = model_source_[k];
@@ -182,6 +186,7 @@ void Icp::grid_normals(const PointsView& model) {
       }
     if (n >= 5) model_normal_[k] = plane_normal(pts, n);
   }
+  return true;
 }
 
 IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> selection,
@@ -288,6 +293,12 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
     result.rmse_m = std::sqrt(sums.sum_sq / double(sums.n));
     const Eigen::Isometry3d step = solve_rigid(sums);
     t = step * t;
+    // Converged on the update itself, before any extrapolation of it.
+    if (step.translation().norm() < config_.translation_epsilon_m &&
+        Eigen::AngleAxisd(step.linear()).angle() < config_.rotation_epsilon_rad) {
+      result.converged = true;
+      break;
+    }
     // The step as a 6-vector (translation; rotation vector) for the acceleration.
     Vector6 s;
     const Eigen::AngleAxisd aa(step.linear());
@@ -313,12 +324,6 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
       has_last_step = true;
     }
     if (modified) gate_m = std::max(config_.min_gate_m, config_.adaptive_sigmas * result.rmse_m);
-    const double moved = step.translation().norm();
-    const double turned = Eigen::AngleAxisd(step.linear()).angle();
-    if (moved < config_.translation_epsilon_m && turned < config_.rotation_epsilon_rad) {
-      result.converged = true;
-      break;
-    }
   }
   result.used = n;
   result.transform = t;

@@ -40,7 +40,11 @@ void thin_by_voxel(const PointsView& points, float voxel_m, std::vector<std::uin
   std::size_t kept = 0;
   for (const std::uint32_t i : indices) {
     const Eigen::Vector3f p = points.at(i) * inv;
-    if (!p.allFinite() || p.cwiseAbs().maxCoeff() > 1e6f) continue;
+    if (!p.allFinite()) continue;
+    if (p.cwiseAbs().maxCoeff() > 1e6f) {  // beyond the packed keys' range: kept, unthinned
+      indices[kept++] = i;
+      continue;
+    }
     // 21 bits per axis: +-1e6 cells.
     auto cell = [](float v) {
       return std::uint64_t(std::int64_t(std::floor(v)) + (1 << 20)) & 0x1FFFFF;

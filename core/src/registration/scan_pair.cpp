@@ -26,9 +26,10 @@ PairResult register_pair(const Cloud& reference, const Cloud& reading, const Pai
   const PointsView read_points = world_points(reading, out.intensity_used);
 
   std::vector<std::uint32_t> selected;
-  const Eigen::Vector3f origin = read_origin.translation().cast<float>();
-  const Eigen::Vector3f axis =
-      (read_origin.linear().cast<float>() * config.turning_axis).normalized();
+  // The scanner's centre and turning axis: the drive frame on the robot (identity for files).
+  const Eigen::Isometry3d drive = read_origin * reading.mount.drive_in_base;
+  const Eigen::Vector3f origin = drive.translation().cast<float>();
+  const Eigen::Vector3f axis = (drive.linear().cast<float>() * config.turning_axis).normalized();
   out.selection = select_points(read_points, origin, axis, config.selection, selected);
 
   if (selected.empty()) {

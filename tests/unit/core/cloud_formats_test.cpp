@@ -869,6 +869,8 @@ TEST(ThreeDtk, FramesAreTheSameMotionAsThePoseTheyWereMadeFrom) {
   EXPECT_FALSE(decode_3dtk_frames("1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\n"));    // no type code
   EXPECT_FALSE(decode_3dtk_frames("2 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1\n"));  // not rigid
   EXPECT_FALSE(decode_3dtk_frames("1 0 0 0 0 1 0 0 0 0 1 0 0 0 x 1 1\n"));
+  // inf - inf in the orthonormality check: NaN must fail it too.
+  EXPECT_FALSE(decode_3dtk_frames("1e200 1e200 0 0 -1e200 1e200 0 0 0 0 1 0 0 0 0 1 1\n"));
 }
 
 TEST(ThreeDtk, ReadsTheShippedSlam6dFrames) {

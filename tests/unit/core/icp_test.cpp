@@ -74,12 +74,17 @@ TEST(SolveRigid, RecoversAnExactTransform) {
 }
 
 TEST(SolveRigid, NeverReturnsAReflection) {
-  // Points on a plane: the SVD's smallest singular value is zero and a reflection would fit as
-  // well; the solution must stay a rotation.
+  // Points on a plane and their mirror image across x = 0: the mirror fits them exactly but is a
+  // reflection; the best rotation is the half turn about y, diag(-1, 1, -1), which maps the plane
+  // z = 0 onto itself with x flipped.
   CorrespondenceSums sums;
   for (int i = 0; i < 10; ++i)
-    for (int j = 0; j < 10; ++j) sums.add({double(i), double(j), 0.0}, {double(i), double(j), 0.0});
-  EXPECT_NEAR(solve_rigid(sums).linear().determinant(), 1.0, 1e-12);
+    for (int j = 0; j < 10; ++j)
+      sums.add({double(i) + 1.0, double(j) - 4.0, 0.0}, {-double(i) - 1.0, double(j) - 4.0, 0.0});
+  const Eigen::Isometry3d t = solve_rigid(sums);
+  EXPECT_NEAR(t.linear().determinant(), 1.0, 1e-12);
+  EXPECT_TRUE(t.linear().isApprox(Eigen::Vector3d(-1, 1, -1).asDiagonal().toDenseMatrix(), 1e-9))
+      << t.linear();
   EXPECT_TRUE(solve_rigid(CorrespondenceSums{}).isApprox(Eigen::Isometry3d::Identity()));
 }
 
@@ -120,12 +125,21 @@ TEST(Icp, TheOdometryGatesShutOutAPersonTheModelDoesNotHave) {
   const Eigen::Isometry3d guess = p.truth * planar(0.05, 0.05, 1.0 * kDeg);
   Icp icp;
   icp.set_model(world_points(p.model));
-  const IcpResult r = icp.align(world_points(p.reading), {}, guess, {}, kPivot);
+  const PointsView all = world_points(p.reading);
+  PointsView without_person = all;
+  without_person.size -= 2000;  // the person's points were appended last
+  const IcpResult base = icp.align(without_person, {}, guess, {}, kPivot);
+  const IcpResult r = icp.align(all, {}, guess, {}, kPivot);
   const Eigen::Isometry3d err = p.truth.inverse() * r.transform;
   EXPECT_TRUE(r.converged);
   EXPECT_LT(err.translation().norm(), 0.01);
   EXPECT_LT(angle_of(err), 0.1 * kDeg);
-  EXPECT_GE(r.rejected_region + r.rejected_size + r.rejected_direction, 1900u);
+  // Nearly all the person's points are among the rejected, none among the pairs.
+  const std::size_t rejected = r.rejected_region + r.rejected_size + r.rejected_direction;
+  const std::size_t rejected_base =
+      base.rejected_region + base.rejected_size + base.rejected_direction;
+  EXPECT_GE(rejected, rejected_base + 1800u);
+  EXPECT_LE(r.correspondences, base.correspondences + 100u);
 }
 
 TEST(Icp, TheIntensityGateRejectsPairsOfDifferentReflectivity) {

@@ -54,10 +54,11 @@ TEST(PoseText, FormatsSmallAnglesAsSmallAngles) {
 
 TEST(PoseText, RefusesWhatIsNoPose) {
   for (const char* bad : {"", "1,2", "1,2,3,4", "1,2,x", "1,2,nan", "1,2,3,4,5,6,7",
-                          "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 9",   // 17 numbers
-                          "2 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1",     // not a rotation
-                          "1 0 0 0 0 1 0 0 0 0 -1 0 0 0 0 1",    // a reflection
-                          "1 0 0 0 0 1 0 0 0 0 1 0 0 0 1 1"}) {  // last row
+                          "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 9",                    // 17 numbers
+                          "2 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1",                      // not a rotation
+                          "1 0 0 0 0 1 0 0 0 0 -1 0 0 0 0 1",                     // a reflection
+                          "1 0 0 0 0 1 0 0 0 0 1 0 0 0 1 1",                      // last row
+                          "1e200 -1e200 0 0 1e200 1e200 0 0 0 0 1 0 0 0 0 1"}) {  // NaN
     const auto r = parse_pose_text(bad);
     EXPECT_FALSE(r) << "'" << bad << "'";
     if (!r) {

@@ -7,8 +7,9 @@
 // from the line just before the run, and the line just after the run agrees with that one again
 // (the background continues behind). Runs at the edge of the scan, beside no-returns or wider
 // than the mask are kept. Optionally the run must differ in intensity as well (the paper's
-// "different range and intensity"). Pure; the per-point flags are the caller's (no allocation
-// when `grid` and `masked` have the capacity).
+// "different range and intensity"). A cloud whose line and beam numbers span a grid far larger
+// than its points (no scan's) is left unmasked. Pure; the per-point flags are the caller's (no
+// allocation when `grid` and `masked` have the capacity).
 #pragma once
 
 #include <cstdint>

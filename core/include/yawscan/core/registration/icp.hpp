@@ -110,7 +110,7 @@ class Icp {
   struct Tree;
   Eigen::Vector3f plane_normal(const Eigen::Vector3f* pts, std::size_t n) const;
   void tree_normals();
-  void grid_normals(const PointsView& model);
+  bool grid_normals(const PointsView& model);  // false: not a plausible scan grid
 
   IcpConfig config_;
   std::vector<Eigen::Vector3f> model_;

@@ -38,7 +38,8 @@ PointSelectionStats select_points(const PointsView& points, const Eigen::Vector3
                                   const Eigen::Vector3f& axis, const PointSelectionConfig& config,
                                   std::vector<std::uint32_t>& out);
 
-// Keeps, in place, the first of `indices` in each cube of edge `voxel_m` (> 0); NaN points go.
+// Keeps, in place, the first of `indices` in each cube of edge `voxel_m` (> 0); NaN points go,
+// points more than 1e6 cubes from the origin stay unthinned.
 void thin_by_voxel(const PointsView& points, float voxel_m, std::vector<std::uint32_t>& indices);
 
 }  // namespace yawscan::core::registration
