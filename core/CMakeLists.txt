@@ -10,6 +10,6 @@ yawscan_library(yawscan_core
           src/map2d/virtual_scan.cpp src/map2d/line_extraction.cpp src/map2d/odometry_model.cpp
           src/map2d/line_slam.cpp
           src/registration/point_selection.cpp src/registration/icp.cpp
-          src/registration/scan_pair.cpp
+          src/registration/scan_pair.cpp src/reconstruct/hex_map.cpp
   PUBLIC_DEPS Eigen3::Eigen tl::expected
   PRIVATE_DEPS nanoflann::nanoflann)

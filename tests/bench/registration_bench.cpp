@@ -8,6 +8,7 @@
 #include <numbers>
 #include <vector>
 
+#include "yawscan/core/reconstruct/hex_map.hpp"
 #include "yawscan/core/registration/icp.hpp"
 #include "yawscan/core/registration/point_selection.hpp"
 #include "yawscan/sim/static_scan.hpp"
@@ -120,6 +121,26 @@ BENCHMARK(BM_Align)
     ->Args({1, 8, 20})
     ->Args({0, 4, 20})
     ->Unit(benchmark::kMillisecond);
+
+// The layered hexahedral map of one scan over 40 x 40 m at 10 cm cells (401 x 401 x 6 voxels):
+// counts, beam traversal, states, motion, and HAC/CAC/S for every range(0)-th cell.
+void BM_HexMap(benchmark::State& state) {
+  const Fixture& f = fixture();
+  reconstruct::HexMapConfig config;
+  config.candidate_stride = int(state.range(0));
+  const Eigen::Isometry3d drive = f.model.origin.isometry() * f.model.mount.drive_in_base;
+  reconstruct::HexMap m;
+  for (auto _ : state) {
+    m = reconstruct::build_hex_map(world_points(f.model), drive.translation(), config);
+    benchmark::DoNotOptimize(m.coverage.data());
+  }
+  std::size_t movable = 0;
+  for (auto v : m.motion) movable += v != reconstruct::Motion::kImmovable;
+  state.counters["cells"] = double(m.size) * m.size;
+  state.counters["candidates"] =
+      double(movable) / double(config.candidate_stride * config.candidate_stride);
+}
+BENCHMARK(BM_HexMap)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace yawscan::core::registration

@@ -1,0 +1,225 @@
+#include "yawscan/core/reconstruct/hex_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <numbers>
+
+namespace yawscan::core::reconstruct {
+
+int HexMap::cell_of(double x, double y) const {
+  const double fx = std::floor((x - origin.x()) / cell_m),
+               fy = std::floor((y - origin.y()) / cell_m);
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < double(size) && fy < double(size))) return -1;
+  return int(fy) * size + int(fx);
+}
+
+Eigen::Vector2d HexMap::centre(int cell) const {
+  return origin + cell_m * Eigen::Vector2d(cell % size + 0.5, cell / size + 0.5);
+}
+
+double HexMap::motion_value(int cell) const {
+  switch (motion[std::size_t(cell)]) {
+    case Motion::kMovable:
+      return 1.0;
+    case Motion::kPossiblyMovable:
+      return 0.5;
+    default:
+      return 0.0;
+  }
+}
+
+namespace {
+
+// Voxels a segment passes through, from a to b (exclusive of b's voxel), in grid units (x, y in
+// cells, z in layers): Amanatides & Woo's traversal.
+template <class Visit>
+void traverse(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Visit visit) {
+  Eigen::Vector3i v = a.array().floor().cast<int>();
+  const Eigen::Vector3i end = b.array().floor().cast<int>();
+  const Eigen::Vector3d d = b - a;
+  Eigen::Vector3i step;
+  Eigen::Vector3d t_max, t_delta;
+  for (int k = 0; k < 3; ++k) {
+    step[k] = d[k] > 0 ? 1 : (d[k] < 0 ? -1 : 0);
+    if (step[k] == 0) {
+      t_max[k] = t_delta[k] = std::numeric_limits<double>::infinity();
+    } else {
+      const double boundary = step[k] > 0 ? std::floor(a[k]) + 1.0 : std::floor(a[k]);
+      t_max[k] = (boundary - a[k]) / d[k];
+      t_delta[k] = 1.0 / std::abs(d[k]);
+    }
+  }
+  for (int guard = 0; guard < 100000 && v != end; ++guard) {
+    if (!visit(v)) return;
+    int k = 0;
+    if (t_max[1] < t_max[k]) k = 1;
+    if (t_max[2] < t_max[k]) k = 2;
+    if (t_max[k] > 1.0) return;
+    v[k] += step[k];
+    t_max[k] += t_delta[k];
+  }
+}
+
+}  // namespace
+
+HexMap build_hex_map(const registration::PointsView& points, const Eigen::Vector3d& scanner,
+                     const HexMapConfig& config) {
+  HexMap m;
+  m.cell_m = config.cell_m;
+  const int half = int(std::ceil(config.radius_m / config.cell_m - 1e-9));
+  m.size = 2 * half + 1;
+  m.layers = std::max(
+      1, int(std::ceil((config.max_height_m - config.min_height_m) / config.layer_m - 1e-9)));
+  m.origin = scanner.head<2>() - Eigen::Vector2d::Constant((half + 0.5) * config.cell_m);
+  m.scanner_cell = half * m.size + half;
+  const std::size_t cells = std::size_t(m.size) * std::size_t(m.size);
+  const std::size_t voxels = cells * std::size_t(m.layers);
+  std::vector<std::uint32_t> count(voxels, 0);
+  m.probability.assign(voxels, 0.0f);
+  m.state.assign(voxels, VoxelState::kUnknown);
+  const double z0 = config.floor_z_m + config.min_height_m;
+
+  // Grid coordinates: x, y in cells, z in layers.
+  auto grid = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3d((p.x() - m.origin.x()) / m.cell_m, (p.y() - m.origin.y()) / m.cell_m,
+                           (p.z() - z0) / config.layer_m);
+  };
+  auto inside = [&](const Eigen::Vector3i& v) {
+    return v.x() >= 0 && v.y() >= 0 && v.z() >= 0 && v.x() < m.size && v.y() < m.size &&
+           v.z() < m.layers;
+  };
+  auto voxel = [&](const Eigen::Vector3i& v) {
+    return (std::size_t(v.z()) * std::size_t(m.size) + std::size_t(v.y())) * std::size_t(m.size) +
+           std::size_t(v.x());
+  };
+
+  // Points per voxel, and the empty voxels the beams crossed on their way.
+  const Eigen::Vector3d s = grid(scanner);
+  std::vector<std::uint8_t> crossed(voxels, 0);
+  for (std::size_t i = 0; i < points.size; ++i) {
+    const Eigen::Vector3d p = points.at(i).cast<double>();
+    if (!p.allFinite()) continue;
+    const Eigen::Vector3d g = grid(p);
+    const Eigen::Vector3i v = g.array().floor().cast<int>();
+    if (inside(v)) ++count[voxel(v)];
+    traverse(s, g, [&](const Eigen::Vector3i& w) {
+      if (inside(w)) crossed[voxel(w)] = 1;
+      return true;
+    });
+  }
+  const double face = config.cell_m * config.layer_m;
+  const double per_sr = 1.0 / (config.line_step_rad * config.beam_step_rad);
+  for (int layer = 0; layer < m.layers; ++layer)
+    for (std::size_t c = 0; c < cells; ++c) {
+      const std::size_t k = std::size_t(layer) * cells + c;
+      if (count[k] == 0) {
+        if (crossed[k]) m.state[k] = VoxelState::kEmpty;
+        continue;
+      }
+      const Eigen::Vector2d xy = m.centre(int(c));
+      const double z = z0 + (layer + 0.5) * config.layer_m;
+      const double r2 = std::max((Eigen::Vector3d(xy.x(), xy.y(), z) - scanner).squaredNorm(),
+                                 config.cell_m * config.cell_m);
+      const double n_full = std::max(1.0, face / r2 * per_sr);
+      const float p = float(1.0 - std::exp(-double(count[k]) / n_full));
+      m.probability[k] = p;
+      m.state[k] = p >= float(config.occupied_probability)
+                       ? VoxelState::kOccupied
+                       : (crossed[k] ? VoxelState::kEmpty : VoxelState::kUnknown);
+    }
+
+  // Per cell: conflicted, occupied (then grown by the robot's radius into `blocked`).
+  m.conflicted.assign(cells, 0);
+  std::vector<std::uint8_t> occupied(cells, 0), all_empty(cells, 1), all_unknown(cells, 1);
+  for (std::size_t c = 0; c < cells; ++c) {
+    for (int layer = 0; layer < m.layers; ++layer) {
+      const VoxelState v = m.at(layer, int(c));
+      if (v != m.at(0, int(c))) m.conflicted[c] = 1;
+      if (v == VoxelState::kOccupied) occupied[c] = 1;
+      if (v != VoxelState::kEmpty) all_empty[c] = 0;
+      if (v != VoxelState::kUnknown) all_unknown[c] = 0;
+    }
+  }
+  m.blocked.assign(cells, 0);
+  const int grow = int(std::ceil(config.robot_radius_m / config.cell_m - 1e-9));
+  for (int y = 0; y < m.size; ++y)
+    for (int x = 0; x < m.size; ++x) {
+      if (!occupied[std::size_t(y * m.size + x)]) continue;
+      for (int dy = -grow; dy <= grow; ++dy)
+        for (int dx = -grow; dx <= grow; ++dx) {
+          const int gx = x + dx, gy = y + dy;
+          if (gx < 0 || gy < 0 || gx >= m.size || gy >= m.size || dx * dx + dy * dy > grow * grow)
+            continue;
+          m.blocked[std::size_t(gy * m.size + gx)] = 1;
+        }
+    }
+
+  // Motion: flood fill from the scanner's cell through free cells.
+  m.motion.assign(cells, Motion::kImmovable);
+  std::deque<int> queue;
+  if (!m.blocked[std::size_t(m.scanner_cell)]) {
+    m.motion[std::size_t(m.scanner_cell)] = Motion::kMovable;
+    queue.push_back(m.scanner_cell);
+  }
+  while (!queue.empty()) {
+    const int c = queue.front();
+    queue.pop_front();
+    const int x = c % m.size, y = c / m.size;
+    const int next[4][2] = {{x + 1, y}, {x - 1, y}, {x, y + 1}, {x, y - 1}};
+    for (const auto& n : next) {
+      if (n[0] < 0 || n[1] < 0 || n[0] >= m.size || n[1] >= m.size) continue;
+      const int k = n[1] * m.size + n[0];
+      const std::size_t ku = std::size_t(k);
+      if (m.motion[ku] != Motion::kImmovable || m.blocked[ku]) continue;
+      if (all_empty[ku]) {
+        m.motion[ku] = Motion::kMovable;
+        queue.push_back(k);
+      } else if (all_unknown[ku] || (m.conflicted[ku] && !occupied[ku])) {
+        m.motion[ku] = Motion::kPossiblyMovable;  // reached, not entered further
+      }
+    }
+  }
+  // The scanner's own cell counts as movable even where the robot's body made it look blocked.
+  m.motion[std::size_t(m.scanner_cell)] = Motion::kMovable;
+
+  // HAC, CAC and S by virtual lines from each candidate cell (a cell's unknown layers counted
+  // once, so that a line costs one look-up per cell it passes).
+  std::vector<std::uint16_t> unknown(cells, 0);
+  for (std::size_t c = 0; c < cells; ++c)
+    for (int layer = 0; layer < m.layers; ++layer)
+      unknown[c] = std::uint16_t(unknown[c] + (m.at(layer, int(c)) == VoxelState::kUnknown));
+  m.hac.assign(cells, 0.0f);
+  m.cac.assign(cells, 0.0f);
+  m.coverage.assign(cells, 0.0f);
+  const int stride = std::max(1, config.candidate_stride);
+  const int lines = std::max(4, config.virtual_lines);
+  for (int y = 0; y < m.size; y += stride)
+    for (int x = 0; x < m.size; x += stride) {
+      const int c = y * m.size + x;
+      const double mv = m.motion_value(c);
+      if (mv <= 0.0) continue;
+      double hac = 0.0, cac = 0.0;
+      const Eigen::Vector3d from(x + 0.5, y + 0.5, 0.5);
+      for (int l = 0; l < lines; ++l) {
+        const double a = 2.0 * std::numbers::pi * l / lines;
+        const Eigen::Vector3d to =
+            from + double(half) * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+        traverse(from, to, [&](const Eigen::Vector3i& w) {
+          if (w.x() < 0 || w.y() < 0 || w.x() >= m.size || w.y() >= m.size) return false;
+          const int k = w.y() * m.size + w.x();
+          if (occupied[std::size_t(k)]) return false;
+          hac += unknown[std::size_t(k)];
+          cac += m.conflicted[std::size_t(k)];
+          return true;
+        });
+      }
+      m.hac[std::size_t(c)] = float(hac);
+      m.cac[std::size_t(c)] = float(cac);
+      m.coverage[std::size_t(c)] = float(mv * (hac + config.beta * cac));
+    }
+  return m;
+}
+
+}  // namespace yawscan::core::reconstruct

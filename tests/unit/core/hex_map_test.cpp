@@ -1,0 +1,125 @@
+// The layered hexahedral map (paper 000 §4.1) of a scan of the synthetic room (10 x 8 x 3 m, a
+// table-high box in front of the east wall): walls occupied, the room empty, outside unknown; the
+// space behind the box conflicted (seen above it, hidden below); the motion parameter movable in
+// the room, possibly movable at the hidden space, immovable at the walls and beyond; and the
+// scanning coverage S highest where a scan would reveal the hidden space, zero where nothing is
+// left to see or the robot cannot go.
+#include "yawscan/core/reconstruct/hex_map.hpp"
+
+#include <gtest/gtest.h>
+
+#include "synthetic_room.hpp"
+
+namespace yawscan::core::reconstruct {
+namespace {
+
+HexMapConfig room_config() {
+  HexMapConfig c;
+  c.radius_m = 12.0;
+  c.candidate_stride = 2;
+  return c;
+}
+
+class RoomMap : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const Cloud scan = test::scan_room(ScanPattern::kYawing, 3.0, 4.0, 0.0);
+    map_ =
+        new HexMap(build_hex_map(registration::world_points(scan), {3.0, 4.0, 0.8}, room_config()));
+  }
+  static void TearDownTestSuite() {
+    delete map_;
+    map_ = nullptr;
+  }
+  static int cell(double x, double y) {
+    const int c = map_->cell_of(x, y);
+    EXPECT_GE(c, 0) << x << ", " << y;
+    return c;
+  }
+  static HexMap* map_;
+};
+HexMap* RoomMap::map_ = nullptr;
+
+TEST_F(RoomMap, HasTheLayersAndCellsConfigured) {
+  const HexMap& m = *map_;
+  EXPECT_EQ(m.size, 241);  // +-12 m at 10 cm, the scanner's cell in the middle
+  EXPECT_EQ(m.layers, 6);  // 0.1 .. 2.5 m in 0.4 m layers
+  EXPECT_EQ(m.cell_of(3.0, 4.0), m.scanner_cell);
+  EXPECT_NEAR((m.centre(m.scanner_cell) - Eigen::Vector2d(3.0, 4.0)).norm(), 0.0, 1e-9);
+  EXPECT_EQ(m.cell_of(-20.0, 4.0), -1);
+}
+
+TEST_F(RoomMap, WallsAreOccupiedTheRoomEmptyAndOutsideUnknown) {
+  const HexMap& m = *map_;
+  for (int layer = 0; layer < m.layers; ++layer) {
+    EXPECT_EQ(m.at(layer, cell(5.0, 4.0)), VoxelState::kEmpty) << layer;
+    EXPECT_EQ(m.at(layer, cell(-1.0, 4.0)), VoxelState::kUnknown) << layer;
+  }
+  // The west wall (x = 0) in the cell just inside or at it, in every layer.
+  for (int layer = 0; layer < m.layers; ++layer) {
+    const VoxelState a = m.at(layer, cell(0.02, 4.0)), b = m.at(layer, cell(-0.02, 4.0));
+    EXPECT_TRUE(a == VoxelState::kOccupied || b == VoxelState::kOccupied) << layer;
+  }
+  EXPECT_GT(m.probability[std::size_t(m.cell_of(-0.02, 4.0))] +
+                m.probability[std::size_t(m.cell_of(0.02, 4.0))],
+            0.5f);
+}
+
+TEST_F(RoomMap, TheSpaceBehindTheBoxIsConflicted) {
+  const HexMap& m = *map_;
+  // Behind the box (x 7..10, y 2..5) seen from (3, 4): hidden below its top (1.2 m), seen above.
+  const int behind = cell(8.5, 3.5);
+  EXPECT_TRUE(m.conflicted[std::size_t(behind)]);
+  EXPECT_EQ(m.at(0, behind), VoxelState::kUnknown);
+  EXPECT_EQ(m.at(m.layers - 1, behind), VoxelState::kEmpty);
+  EXPECT_FALSE(m.conflicted[std::size_t(cell(5.0, 6.5))]);  // open floor in view
+  // The box itself: occupied below its top, empty above.
+  const int box = cell(6.0, 3.5);  // the cell holding its front face (x = 6)
+  EXPECT_EQ(m.at(1, box), VoxelState::kOccupied);
+  EXPECT_EQ(m.at(m.layers - 1, box), VoxelState::kEmpty);
+}
+
+TEST_F(RoomMap, MotionIsMovableInTheRoomAndImmovableAtWallsAndBeyond) {
+  const HexMap& m = *map_;
+  EXPECT_EQ(m.motion[std::size_t(m.scanner_cell)], Motion::kMovable);
+  EXPECT_EQ(m.motion[std::size_t(cell(5.0, 6.5))], Motion::kMovable);
+  EXPECT_EQ(m.motion[std::size_t(cell(1.0, 1.0))], Motion::kMovable);
+  EXPECT_EQ(m.motion[std::size_t(cell(0.1, 4.0))], Motion::kImmovable);   // within the radius
+  EXPECT_EQ(m.motion[std::size_t(cell(-2.0, 4.0))], Motion::kImmovable);  // outside
+  EXPECT_EQ(m.motion[std::size_t(cell(6.5, 3.5))], Motion::kImmovable);   // the box
+  // Behind the box the robot has not seen the floor: reached, possibly movable at best.
+  EXPECT_NE(m.motion[std::size_t(cell(8.5, 3.5))], Motion::kMovable);
+  EXPECT_DOUBLE_EQ(m.motion_value(m.scanner_cell), 1.0);
+}
+
+TEST_F(RoomMap, CoverageIsHighestWhereTheHiddenSpaceIsInView) {
+  const HexMap& m = *map_;
+  // Beside the box, looking behind it, versus the scanner's own place (everything seen) and the
+  // room's far corner (the box hides the hidden space from there too).
+  float best = 0.0f;
+  int best_cell = -1;
+  for (std::size_t c = 0; c < m.coverage.size(); ++c)
+    if (m.coverage[c] > best) {
+      best = m.coverage[c];
+      best_cell = int(c);
+    }
+  ASSERT_GE(best_cell, 0);
+  const Eigen::Vector2d at = m.centre(best_cell);
+  EXPECT_GT(at.x(), 6.0) << at.transpose();  // past the box's front, by its side
+  EXPECT_GT(best, 2.0f * m.coverage[std::size_t(m.scanner_cell)]);
+  for (std::size_t c = 0; c < m.coverage.size(); ++c) {
+    if (m.motion[c] == Motion::kImmovable) {
+      EXPECT_EQ(m.coverage[c], 0.0f) << c;
+    }
+  }
+  // CAC counts the conflicted cells a line passes: beta weighs them in.
+  HexMapConfig detailed = room_config();
+  detailed.beta = 10.0;
+  const Cloud scan = test::scan_room(ScanPattern::kYawing, 3.0, 4.0, 0.0);
+  const HexMap d = build_hex_map(registration::world_points(scan), {3.0, 4.0, 0.8}, detailed);
+  EXPECT_GT(d.coverage[std::size_t(best_cell)], m.coverage[std::size_t(best_cell)]);
+  EXPECT_EQ(d.hac[std::size_t(best_cell)], m.hac[std::size_t(best_cell)]);
+}
+
+}  // namespace
+}  // namespace yawscan::core::reconstruct
