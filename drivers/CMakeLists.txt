@@ -9,6 +9,6 @@ yawscan_library(yawscan_drivers
     src/gpio/gpio_messages.cpp src/gpio/gpiod_chip.cpp src/gpio/user_gpio_chip.cpp
     src/stream/stream_messages.cpp src/stream/stream_client.cpp
     src/stream/stream_description.cpp src/stream/stream_meter.cpp src/stream/stream_recorder.cpp
-    src/map2d/carmen_log.cpp src/map2d/line_map_files.cpp
+    src/map2d/carmen_log.cpp src/map2d/line_map_files.cpp src/png_image.cpp
   PUBLIC_DEPS yawscan_core
   PRIVATE_DEPS PkgConfig::MODBUS PkgConfig::GPIOD nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB)
