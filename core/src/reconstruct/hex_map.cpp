@@ -64,83 +64,117 @@ void traverse(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Visit visit) {
 
 }  // namespace
 
-HexMap build_hex_map(const registration::PointsView& points, const Eigen::Vector3d& scanner,
-                     const HexMapConfig& config) {
-  HexMap m;
-  m.cell_m = config.cell_m;
-  const int half = int(std::ceil(config.radius_m / config.cell_m - 1e-9));
-  m.size = 2 * half + 1;
-  m.layers = std::max(
+HexMapAccumulator::HexMapAccumulator(const Eigen::Vector2d& centre, const HexMapConfig& config)
+    : config_(config) {
+  half_ = int(std::ceil(config.radius_m / config.cell_m - 1e-9));
+  size_ = 2 * half_ + 1;
+  layers_ = std::max(
       1, int(std::ceil((config.max_height_m - config.min_height_m) / config.layer_m - 1e-9)));
-  m.origin = scanner.head<2>() - Eigen::Vector2d::Constant((half + 0.5) * config.cell_m);
-  m.scanner_cell = half * m.size + half;
-  const std::size_t cells = std::size_t(m.size) * std::size_t(m.size);
-  const std::size_t voxels = cells * std::size_t(m.layers);
-  std::vector<std::uint32_t> count(voxels, 0);
-  m.probability.assign(voxels, 0.0f);
-  m.state.assign(voxels, VoxelState::kUnknown);
-  const double z0 = config.floor_z_m + config.min_height_m;
+  origin_ = centre - Eigen::Vector2d::Constant((half_ + 0.5) * config.cell_m);
+  z0_ = config.floor_z_m + config.min_height_m;
+  const std::size_t voxels = std::size_t(size_) * std::size_t(size_) * std::size_t(layers_);
+  evidence_.assign(voxels, 0.0f);
+  count_.assign(voxels, 0);
+  crossed_.assign(voxels, 0);
+}
 
+void HexMapAccumulator::add(const registration::PointsView& points,
+                            const Eigen::Vector3d& scanner) {
   // Grid coordinates: x, y in cells, z in layers.
   auto grid = [&](const Eigen::Vector3d& p) {
-    return Eigen::Vector3d((p.x() - m.origin.x()) / m.cell_m, (p.y() - m.origin.y()) / m.cell_m,
-                           (p.z() - z0) / config.layer_m);
+    return Eigen::Vector3d((p.x() - origin_.x()) / config_.cell_m,
+                           (p.y() - origin_.y()) / config_.cell_m, (p.z() - z0_) / config_.layer_m);
   };
   auto inside = [&](const Eigen::Vector3i& v) {
-    return v.x() >= 0 && v.y() >= 0 && v.z() >= 0 && v.x() < m.size && v.y() < m.size &&
-           v.z() < m.layers;
+    return v.x() >= 0 && v.y() >= 0 && v.z() >= 0 && v.x() < size_ && v.y() < size_ &&
+           v.z() < layers_;
   };
   auto voxel = [&](const Eigen::Vector3i& v) {
-    return (std::size_t(v.z()) * std::size_t(m.size) + std::size_t(v.y())) * std::size_t(m.size) +
+    return (std::size_t(v.z()) * std::size_t(size_) + std::size_t(v.y())) * std::size_t(size_) +
            std::size_t(v.x());
   };
-
-  // Points per voxel, and the empty voxels the beams crossed on their way.
+  const double face = config_.cell_m * config_.layer_m;
+  const double per_sr = 1.0 / (config_.line_step_rad * config_.beam_step_rad);
+  // Each point adds 1 / n_full(r) to its voxel, r from this scan's scanner to the voxel's centre;
+  // the beams mark the voxels they crossed on their way.
   const Eigen::Vector3d s = grid(scanner);
-  std::vector<std::uint8_t> crossed(voxels, 0);
   for (std::size_t i = 0; i < points.size; ++i) {
     const Eigen::Vector3d p = points.at(i).cast<double>();
     if (!p.allFinite()) continue;
     const Eigen::Vector3d g = grid(p);
     const Eigen::Vector3i v = g.array().floor().cast<int>();
-    if (inside(v)) ++count[voxel(v)];
+    if (inside(v)) {
+      const Eigen::Vector3d c(origin_.x() + (v.x() + 0.5) * config_.cell_m,
+                              origin_.y() + (v.y() + 0.5) * config_.cell_m,
+                              z0_ + (v.z() + 0.5) * config_.layer_m);
+      const double r2 = std::max((c - scanner).squaredNorm(), config_.cell_m * config_.cell_m);
+      evidence_[voxel(v)] += float(1.0 / std::max(1.0, face / r2 * per_sr));
+      std::uint16_t& n = count_[voxel(v)];
+      n = std::uint16_t(std::min<int>(n + 1, 65535));
+    }
     traverse(s, g, [&](const Eigen::Vector3i& w) {
-      if (inside(w)) crossed[voxel(w)] = 1;
+      if (inside(w)) crossed_[voxel(w)] = 1;
       return true;
     });
   }
-  const double face = config.cell_m * config.layer_m;
-  const double per_sr = 1.0 / (config.line_step_rad * config.beam_step_rad);
-  for (int layer = 0; layer < m.layers; ++layer)
-    for (std::size_t c = 0; c < cells; ++c) {
-      const std::size_t k = std::size_t(layer) * cells + c;
-      if (count[k] == 0) {
-        if (crossed[k]) m.state[k] = VoxelState::kEmpty;
-        continue;
-      }
-      const Eigen::Vector2d xy = m.centre(int(c));
-      const double z = z0 + (layer + 0.5) * config.layer_m;
-      const double r2 = std::max((Eigen::Vector3d(xy.x(), xy.y(), z) - scanner).squaredNorm(),
-                                 config.cell_m * config.cell_m);
-      const double n_full = std::max(1.0, face / r2 * per_sr);
-      const float p = float(1.0 - std::exp(-double(count[k]) / n_full));
-      m.probability[k] = p;
-      m.state[k] = p >= float(config.occupied_probability)
-                       ? VoxelState::kOccupied
-                       : (crossed[k] ? VoxelState::kEmpty : VoxelState::kUnknown);
-    }
+  ++scans_;
+}
 
-  // Per cell: conflicted, occupied (then grown by the robot's radius into `blocked`).
+HexMap build_hex_map(const registration::PointsView& points, const Eigen::Vector3d& scanner,
+                     const HexMapConfig& config) {
+  HexMapAccumulator acc(scanner.head<2>(), config);
+  acc.add(points, scanner);
+  return acc.map(scanner);
+}
+
+HexMap HexMapAccumulator::map(const Eigen::Vector3d& scanner) const {
+  const HexMapConfig& config = config_;
+  HexMap m;
+  m.cell_m = config.cell_m;
+  m.size = size_;
+  m.layers = layers_;
+  m.origin = origin_;
+  const double z0 = z0_;
+  const std::size_t cells = std::size_t(m.size) * std::size_t(m.size);
+  const std::size_t voxels = cells * std::size_t(m.layers);
+  m.scanner_cell = m.cell_of(scanner.x(), scanner.y());  // -1 outside: nothing is movable
+  m.probability.assign(voxels, 0.0f);
+  m.state.assign(voxels, VoxelState::kUnknown);
+  for (std::size_t k = 0; k < voxels; ++k) {
+    if (evidence_[k] <= 0.0f) {
+      if (crossed_[k]) m.state[k] = VoxelState::kEmpty;
+      continue;
+    }
+    const float p = float(1.0 - std::exp(-double(evidence_[k])));
+    m.probability[k] = p;
+    // A surface seen edge-on returns fewer points than n_full; a few points still make it one.
+    const bool occupied = p >= float(config.occupied_probability) ||
+                          (config.occupied_points > 0 && count_[k] >= config.occupied_points);
+    m.state[k] = occupied ? VoxelState::kOccupied
+                          : (crossed_[k] ? VoxelState::kEmpty : VoxelState::kUnknown);
+  }
+
+  // Per cell: conflicted over all layers; over the layers the robot's body passes through
+  // (bottom below robot_height_m): occupied (then grown by the robot's radius into `blocked`),
+  // all empty, all unknown; and occupied in the layer of the scanner's beams (`sight`), which
+  // ends a virtual line (a door's lintel does not, a wall does).
   m.conflicted.assign(cells, 0);
-  std::vector<std::uint8_t> occupied(cells, 0), all_empty(cells, 1), all_unknown(cells, 1);
+  const int body = std::clamp(
+      int(std::ceil((config.robot_height_m - config.min_height_m) / config.layer_m - 1e-9)), 1,
+      m.layers);
+  const int eye = std::clamp(int(std::floor((scanner.z() - z0) / config.layer_m)), 0, m.layers - 1);
+  std::vector<std::uint8_t> occupied(cells, 0), sight(cells, 0), all_empty(cells, 1),
+      all_unknown(cells, 1);
   for (std::size_t c = 0; c < cells; ++c) {
     for (int layer = 0; layer < m.layers; ++layer) {
       const VoxelState v = m.at(layer, int(c));
       if (v != m.at(0, int(c))) m.conflicted[c] = 1;
+      if (layer >= body) continue;
       if (v == VoxelState::kOccupied) occupied[c] = 1;
       if (v != VoxelState::kEmpty) all_empty[c] = 0;
       if (v != VoxelState::kUnknown) all_unknown[c] = 0;
     }
+    sight[c] = m.at(eye, int(c)) == VoxelState::kOccupied;
   }
   m.blocked.assign(cells, 0);
   const int grow = int(std::ceil(config.robot_radius_m / config.cell_m - 1e-9));
@@ -159,7 +193,7 @@ HexMap build_hex_map(const registration::PointsView& points, const Eigen::Vector
   // Motion: flood fill from the scanner's cell through free cells.
   m.motion.assign(cells, Motion::kImmovable);
   std::deque<int> queue;
-  if (!m.blocked[std::size_t(m.scanner_cell)]) {
+  if (m.scanner_cell >= 0 && !m.blocked[std::size_t(m.scanner_cell)]) {
     m.motion[std::size_t(m.scanner_cell)] = Motion::kMovable;
     queue.push_back(m.scanner_cell);
   }
@@ -182,7 +216,7 @@ HexMap build_hex_map(const registration::PointsView& points, const Eigen::Vector
     }
   }
   // The scanner's own cell counts as movable even where the robot's body made it look blocked.
-  m.motion[std::size_t(m.scanner_cell)] = Motion::kMovable;
+  if (m.scanner_cell >= 0) m.motion[std::size_t(m.scanner_cell)] = Motion::kMovable;
 
   // HAC, CAC and S by virtual lines from each candidate cell (a cell's unknown layers counted
   // once, so that a line costs one look-up per cell it passes).
@@ -205,11 +239,11 @@ HexMap build_hex_map(const registration::PointsView& points, const Eigen::Vector
       for (int l = 0; l < lines; ++l) {
         const double a = 2.0 * std::numbers::pi * l / lines;
         const Eigen::Vector3d to =
-            from + double(half) * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+            from + double(m.size) * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
         traverse(from, to, [&](const Eigen::Vector3i& w) {
           if (w.x() < 0 || w.y() < 0 || w.x() >= m.size || w.y() >= m.size) return false;
           const int k = w.y() * m.size + w.x();
-          if (occupied[std::size_t(k)]) return false;
+          if (sight[std::size_t(k)]) return false;
           hac += unknown[std::size_t(k)];
           cac += m.conflicted[std::size_t(k)];
           return true;

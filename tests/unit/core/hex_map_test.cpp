@@ -121,5 +121,38 @@ TEST_F(RoomMap, CoverageIsHighestWhereTheHiddenSpaceIsInView) {
   EXPECT_EQ(d.hac[std::size_t(best_cell)], m.hac[std::size_t(best_cell)]);
 }
 
+// The accumulated map of two scans: the second, from beside the box's far end, sees the floor
+// the first could not, so the space behind the box becomes empty and movable; a scanner outside
+// the map leaves nothing movable and nothing to score.
+TEST(HexMapAccumulator, ASecondScanRevealsTheSpaceBehindTheBox) {
+  HexMapAccumulator acc({5.0, 4.0}, room_config());
+  const Cloud a = test::scan_room(ScanPattern::kYawing, 3.0, 4.0, 0.0);
+  acc.add(registration::world_points(a), {3.0, 4.0, 0.8});
+  const HexMap one = acc.map({3.0, 4.0, 0.8});
+  const int behind = one.cell_of(8.5, 3.5);
+  ASSERT_GE(behind, 0);
+  EXPECT_EQ(one.at(0, behind), VoxelState::kUnknown);
+  EXPECT_NE(one.motion[std::size_t(behind)], Motion::kMovable);
+
+  const Cloud b = test::scan_room(ScanPattern::kYawing, 8.5, 6.5, 0.0);
+  acc.add(registration::world_points(b), {8.5, 6.5, 0.8});
+  EXPECT_EQ(acc.scans(), 2u);
+  const HexMap two = acc.map({3.0, 4.0, 0.8});
+  EXPECT_EQ(two.at(0, behind), VoxelState::kEmpty);
+  EXPECT_EQ(two.motion[std::size_t(behind)], Motion::kMovable);
+  EXPECT_EQ(two.scanner_cell, two.cell_of(3.0, 4.0));
+  // The walls stay occupied, the box too.
+  EXPECT_EQ(two.at(1, two.cell_of(6.0, 3.5)), VoxelState::kOccupied);
+  EXPECT_TRUE(two.blocked[std::size_t(two.cell_of(0.05, 4.0))] ||
+              two.blocked[std::size_t(two.cell_of(-0.05, 4.0))]);
+
+  const HexMap out = acc.map({30.0, 4.0, 0.8});
+  EXPECT_EQ(out.scanner_cell, -1);
+  for (std::size_t c = 0; c < out.motion.size(); ++c) {
+    ASSERT_EQ(out.motion[c], Motion::kImmovable) << c;
+    ASSERT_EQ(out.coverage[c], 0.0f) << c;
+  }
+}
+
 }  // namespace
 }  // namespace yawscan::core::reconstruct

@@ -4,16 +4,18 @@
 //  * the detection probability P = T(r, n) = 1 − exp(−n / n_full(r)), n the points in the voxel
 //    and n_full(r) the points a surface filling the voxel's face returns at range r with the
 //    scanner's angular steps: (Δc / (r·Δθ))·(Δy / (r·Δφ)), at least 1 (docs/reconstruction.md);
-//  * its state: occupied where P >= occupied_probability; empty where a beam passed through it
+//  * its state: occupied where P >= occupied_probability or it holds occupied_points points (a
+//    surface seen edge-on returns fewer than n_full); empty where a beam passed through it
 //    to a point beyond (3D traversal from the scanner); unknown otherwise.
 // Per cell, over its layers: conflicted when the layers' states differ (partially occluded
-// space: a table over unknown floor); the motion parameter m (§4.1): flood fill from the
-// scanner's cell through cells without an occupied layer (occupied cells grown by the robot's
-// radius) — movable (1) where every layer is empty, possibly movable (0.5) where the cell is all
-// unknown or conflicted without an occupied layer (reached but not entered further), immovable (0)
-// where not reached; HAC and CAC by virtual lines radiated from the cell until they meet an
-// occupied cell, counting the unknown voxels and the conflicted cells they pass; the scanning
-// coverage S = m·(hac + β·cac) (eq. 2). Pure; one verb.
+// space: a table over unknown floor); the motion parameter m (§4.1), over the layers the robot's
+// body passes through (below robot_height_m): flood fill from the scanner's cell through cells
+// without an occupied body layer (occupied cells grown by the robot's radius) — movable (1) where
+// every body layer is empty, possibly movable (0.5) where they are all unknown or the cell is
+// conflicted without an occupied one (reached but not entered further), immovable (0) where not
+// reached; HAC and CAC by virtual lines radiated from the cell until they meet a cell occupied in
+// the scanner's layer, counting the unknown voxels and the conflicted cells they pass; the
+// scanning coverage S = m·(hac + β·cac) (eq. 2). Pure; one verb.
 #pragma once
 
 #include <cstdint>
@@ -35,10 +37,12 @@ struct HexMapConfig {
   double line_step_rad = 0.0174533;   // Δθ, the drive's step between lines (1 deg)
   double beam_step_rad = 0.0174533;   // Δφ, the fan's step between beams (1 deg)
   double occupied_probability = 0.3;  // P(n = 0.36 n_full): a surface seen obliquely still counts
-  double robot_radius_m = 0.3;        // occupied cells block the robot this far around them
-  int virtual_lines = 64;             // per cell for HAC and CAC
-  double beta = 1.0;                  // CAC's weight: small = fast, large = detailed reconstruction
-  int candidate_stride = 1;           // HAC/CAC/S for every n-th cell in x and y (others 0)
+  int occupied_points = 4;      // ... and so does a voxel with this many points (edge-on); 0: off
+  double robot_radius_m = 0.3;  // occupied cells block the robot this far around them
+  double robot_height_m = 1.0;  // only layers below this block it (a door's lintel not)
+  int virtual_lines = 64;       // per cell for HAC and CAC
+  double beta = 1.0;            // CAC's weight: small = fast, large = detailed reconstruction
+  int candidate_stride = 1;     // HAC/CAC/S for every n-th cell in x and y (others 0)
 };
 
 enum class VoxelState : std::uint8_t { kUnknown = 0, kEmpty = 1, kOccupied = 2 };
@@ -49,7 +53,9 @@ struct HexMap {
   int layers = 0;
   Eigen::Vector2d origin{0, 0};  // world x, y of cell (0, 0)'s lower corner
   double cell_m = 0.1;
-  int scanner_cell = 0;  // index of the scanner's cell
+  // Index of the scanner's cell (the middle one for a single scan); -1 when the scanner is
+  // outside the map, and then no cell is movable.
+  int scanner_cell = 0;
   // Per voxel, index layer * size * size + cell (cell = iy * size + ix).
   std::vector<float> probability;
   std::vector<VoxelState> state;
@@ -67,7 +73,32 @@ struct HexMap {
   }
 };
 
-// `points` in the world frame, `scanner` the scanner's centre there.
+// Many scans in one map (the registered model): each point adds 1 / n_full(r) to its voxel's
+// evidence, r from its own scan's scanner, P = 1 − exp(−evidence) (one scan: the formula above);
+// a voxel any beam crossed is crossed. map() then classifies, and computes motion, HAC, CAC and S
+// as seen from where the robot's scanner is now. The grid is fixed at construction: ±radius_m
+// about `centre`.
+class HexMapAccumulator {
+ public:
+  HexMapAccumulator(const Eigen::Vector2d& centre, const HexMapConfig& config);
+  void add(const registration::PointsView& points, const Eigen::Vector3d& scanner);
+  HexMap map(const Eigen::Vector3d& scanner) const;
+  std::size_t scans() const { return scans_; }
+  const HexMapConfig& config() const { return config_; }
+
+ private:
+  HexMapConfig config_;
+  int half_ = 0, size_ = 0, layers_ = 0;
+  Eigen::Vector2d origin_{0, 0};
+  double z0_ = 0.0;
+  std::vector<float> evidence_;
+  std::vector<std::uint16_t> count_;
+  std::vector<std::uint8_t> crossed_;
+  std::size_t scans_ = 0;
+};
+
+// One scan: `points` in the world frame, `scanner` the scanner's centre there; the map centred on
+// it.
 HexMap build_hex_map(const registration::PointsView& points, const Eigen::Vector3d& scanner,
                      const HexMapConfig& config);
 
