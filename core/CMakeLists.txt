@@ -11,5 +11,7 @@ yawscan_library(yawscan_core
           src/map2d/line_slam.cpp
           src/registration/point_selection.cpp src/registration/icp.cpp
           src/registration/scan_pair.cpp src/reconstruct/hex_map.cpp
+          src/reconstruct/next_position.cpp src/reconstruct/motion_grid.cpp
+          src/reconstruct/reconstruction.cpp
   PUBLIC_DEPS Eigen3::Eigen tl::expected
   PRIVATE_DEPS nanoflann::nanoflann)

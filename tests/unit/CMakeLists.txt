@@ -8,6 +8,7 @@ yawscan_test(core_unit_tests
           core/virtual_scan_test.cpp core/line_extraction_test.cpp core/odometry_model_test.cpp
           core/line_slam_test.cpp core/point_selection_test.cpp core/icp_test.cpp
           core/pose_text_test.cpp core/dynamic_mask_test.cpp core/hex_map_test.cpp
+          core/next_position_test.cpp core/motion_grid_test.cpp
   LIBS yawscan_core LABEL unit)
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests
@@ -46,7 +47,7 @@ if(NOT YAWSCAN_CORE_ONLY)
             sim/route_follower_test.cpp sim/base_model_test.cpp sim/base_sim_test.cpp
             sim/world_test.cpp sim/world_loader_test.cpp sim/ground_truth_files_test.cpp
             sim/shipped_worlds_test.cpp
-            sim/world_scene_test.cpp sim/static_scan_test.cpp
+            sim/world_scene_test.cpp sim/static_scan_test.cpp sim/reconstruct_run_test.cpp
     LIBS yawscan_sim nlohmann_json::nlohmann_json LABEL unit)
   # Its own binary: it replaces the global operator new to count allocations.
   yawscan_test(sim_alloc_tests
@@ -55,6 +56,6 @@ if(NOT YAWSCAN_CORE_ONLY)
 endif()
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(eval_unit_tests
-    SOURCES eval/truth_files_test.cpp eval/surface_distance_test.cpp eval/cloud_eval_test.cpp eval/map2d_eval_test.cpp
+    SOURCES eval/truth_files_test.cpp eval/surface_distance_test.cpp eval/reconstruct_eval_test.cpp eval/cloud_eval_test.cpp eval/map2d_eval_test.cpp
     LIBS yawscan_eval yawscan_sim yawscan_drivers LABEL unit)
 endif()

@@ -1,0 +1,119 @@
+// The reconstruction loop's brain (paper 000 §2, §6): for each stop-and-scan cloud, mask the
+// movers (§6.1), register it against the previous registered scan from the odometry's guess
+// (§3; the result is the robot's localised pose), add it to the layered hexahedral map of all
+// registered scans (§4.1; the paper's map is the instant scan's — one scan forgets what the others
+// saw and the loop never ends, docs/reconstruction.md), merge
+// that into the mobility grid, add a node to the topological map and choose the next scanning
+// position (§4.2, §6.2) — or, as the baseline, the nearest frontier — and plan the path there.
+// No I/O, threads or clocks: the caller scans, drives the path and calls add_scan() again, until
+// a step says done. Every registered scan is kept (the model).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "yawscan/core/cloud.hpp"
+#include "yawscan/core/dynamic_mask.hpp"
+#include "yawscan/core/reconstruct/hex_map.hpp"
+#include "yawscan/core/reconstruct/motion_grid.hpp"
+#include "yawscan/core/reconstruct/next_position.hpp"
+#include "yawscan/core/registration/scan_pair.hpp"
+
+namespace yawscan::core::reconstruct {
+
+enum class Strategy : std::uint8_t { kPaper, kFrontier };
+
+// The modified ICP as the loop runs it: scans metres apart slide along corridors slowly, so more
+// iterations than for consecutive scans while driving.
+inline registration::PairConfig loop_registration() {
+  registration::PairConfig c;
+  c.icp.max_iterations = 150;
+  return c;
+}
+
+// The hexahedral map as the loop runs it: S on every 3rd cell (30 cm apart), which keeps one
+// plan within 100 ms over 40 x 40 m (BENCHMARKS.md "Reconstruction").
+inline HexMapConfig loop_hex_map() {
+  HexMapConfig c;
+  c.candidate_stride = 3;
+  return c;
+}
+
+struct ReconstructionConfig {
+  Strategy strategy = Strategy::kPaper;
+  bool register_scans = true;  // false: the odometry's pose stands (to measure the planner alone)
+  DynamicMaskConfig mask;
+  registration::PairConfig registration = loop_registration();
+  // A registration is refused (the odometry's guess stands) with fewer pairs or a larger RMS.
+  std::size_t min_correspondences = 300;
+  double max_rmse_m = 0.05;
+  HexMapConfig hex_map = loop_hex_map();
+  PlannerConfig planner;
+  PathConfig path;
+  FrontierConfig frontier;
+  Eigen::Vector2d grid_min{-25, -25}, grid_max{25, 25};  // the mobility grid's extent (world)
+  // The odometry's error bounds for the modified ICP grow with the distance driven since the
+  // last scan: registration.bounds + this per metre (horizontal, vertical, yaw, tilt).
+  registration::OdometryBounds bounds_per_m{0.05, 0.0, 0.0175, 0.0};
+  double coarse_voxel_m = 0.25;  // the coarse pass's reading thinning (its model: half this)
+  registration::OdometryBounds fine_bounds{0.05, 0.02, 0.0175, 0.0087};  // the fine pass's
+  int model_scans = 3;      // a scan registers against the nearest this many registered ones
+  int max_scans = 60;       // a safety stop (the loop stops by itself before)
+  int max_rejections = 20;  // unreachable targets tried per step before stopping
+};
+
+// Why a step ended the loop.
+enum class StopReason : std::uint8_t {
+  kNone,         // not done
+  kNoOpenTree,   // the planner: no open tree (frontier: no frontier) left
+  kUnreachable,  // every target tried this step was unreachable
+  kMaxScans,     // the safety stop
+  kOutsideMap,   // the registered pose left the mapped area
+};
+const char* to_string(StopReason r);
+
+struct ReconstructionStep {
+  int scan = 0;                           // index of the scan just added
+  Eigen::Isometry3d pose;                 // its registered (localised) base pose
+  registration::PairResult registration;  // empty for the first scan
+  bool registered = false;            // false: first scan, or refused (the odometry's pose kept)
+  std::size_t masked = 0;             // points removed as movers
+  Plan plan;                          // the chosen position (plan.decision: how)
+  std::vector<Eigen::Vector2d> path;  // to it, from the registered position
+  int rejected = 0;                   // targets dropped as unreachable this step
+  bool done = false;                  // stop_reason says why
+  StopReason stop_reason = StopReason::kNone;
+};
+
+class Reconstruction {
+ public:
+  explicit Reconstruction(ReconstructionConfig config);
+
+  // `scan` in the odometry's world frame (origin and points), as the assembler made it.
+  ReconstructionStep add_scan(const Cloud& scan);
+
+  const std::vector<Cloud>& model() const { return model_; }  // registered, masked
+  const std::vector<Eigen::Isometry3d>& poses() const { return poses_; }
+  const TopologicalMap& topology() const { return topology_; }
+  const MotionGrid& grid() const { return grid_; }
+  const HexMap& last_hex_map() const { return hex_; }
+  const ReconstructionConfig& config() const { return config_; }
+
+ private:
+  ReconstructionConfig config_;
+  TopologicalMap topology_;
+  MotionGrid grid_;
+  std::optional<HexMapAccumulator> accumulator_;
+  HexMap hex_;
+  std::vector<Cloud> model_;
+  std::vector<Eigen::Isometry3d> poses_, odometry_;
+  std::vector<Eigen::Vector2d> visited_;
+};
+
+// The cloud moved rigidly by `t` (world points, origin and track; sensor points unchanged).
+Cloud transformed(const Cloud& cloud, const Eigen::Isometry3d& t);
+
+}  // namespace yawscan::core::reconstruct

@@ -1,0 +1,177 @@
+#include "yawscan/core/reconstruct/reconstruction.hpp"
+
+#include <algorithm>
+#include <utility>
+
+namespace yawscan::core::reconstruct {
+
+namespace {
+
+StampedPose moved(const StampedPose& p, const Eigen::Isometry3d& t) {
+  StampedPose out = p;
+  const Eigen::Isometry3d m = t * p.isometry();
+  out.rotation = Eigen::Quaterniond(m.linear()).normalized();
+  out.translation = m.translation();
+  return out;
+}
+
+// The model a scan registers against: the `k` registered scans nearest to `p`, in one cloud whose
+// line numbers stay distinct per scan (so each keeps its line/beam organisation for normals).
+Cloud nearest_scans(const std::vector<Cloud>& model, const Eigen::Vector3d& p, int k) {
+  std::vector<std::pair<double, std::size_t>> by_distance;
+  for (std::size_t i = 0; i < model.size(); ++i)
+    by_distance.push_back({(model[i].origin.translation - p).squaredNorm(), i});
+  std::sort(by_distance.begin(), by_distance.end());
+  by_distance.resize(std::min(by_distance.size(), std::size_t(std::max(1, k))));
+  Cloud out;
+  out.mount = model[by_distance.front().second].mount;
+  out.origin = model[by_distance.front().second].origin;
+  std::uint32_t line_offset = 0;
+  for (const auto& [d, i] : by_distance) {
+    const Cloud& c = model[i];
+    std::uint32_t lines = 0;
+    for (std::size_t j = 0; j < c.size(); ++j) {
+      CloudPoint q = c.point(j);
+      q.line += line_offset;
+      lines = std::max(lines, c.line[j] + 1);
+      out.push(q);
+    }
+    line_offset += lines + 1;  // a gap: the last line of one scan is no neighbour of the next
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(StopReason r) {
+  switch (r) {
+    case StopReason::kNoOpenTree:
+      return "no_open_tree";
+    case StopReason::kUnreachable:
+      return "unreachable";
+    case StopReason::kMaxScans:
+      return "max_scans";
+    case StopReason::kOutsideMap:
+      return "outside_map";
+    default:
+      return "none";
+  }
+}
+
+Cloud transformed(const Cloud& cloud, const Eigen::Isometry3d& t) {
+  Cloud out = cloud;
+  const Eigen::Matrix3f r = t.linear().cast<float>();
+  const Eigen::Vector3f d = t.translation().cast<float>();
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const Eigen::Vector3f p = r * Eigen::Vector3f(out.x[i], out.y[i], out.z[i]) + d;
+    out.x[i] = p.x();
+    out.y[i] = p.y();
+    out.z[i] = p.z();
+  }
+  out.origin = moved(cloud.origin, t);
+  for (StampedPose& p : out.track) p = moved(p, t);
+  return out;
+}
+
+Reconstruction::Reconstruction(ReconstructionConfig config)
+    : config_(std::move(config)),
+      topology_(config_.planner),
+      grid_(config_.grid_min, config_.grid_max, config_.hex_map.cell_m) {
+  // The hexahedral map covers the mobility grid.
+  config_.hex_map.radius_m =
+      0.5 * (config_.grid_max - config_.grid_min).maxCoeff() + config_.hex_map.cell_m;
+}
+
+ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
+  ReconstructionStep step;
+  step.scan = int(model_.size());
+
+  // §6.1: the movers' few lines out.
+  std::vector<std::int32_t> grid;
+  std::vector<std::uint8_t> masked;
+  step.masked = mask_dynamic(raw, config_.mask, grid, masked).masked;
+  const Cloud scan = step.masked > 0 ? without_masked(raw, masked) : raw;
+
+  // §3: registered against the previous scan from the odometry's motion since it.
+  const Eigen::Isometry3d odom = scan.origin.isometry();
+  Eigen::Isometry3d pose =
+      model_.empty() ? odom : poses_.back() * odometry_.back().inverse() * odom;
+  if (!model_.empty() && config_.register_scans) {
+    const Eigen::Isometry3d guess = poses_.back() * odometry_.back().inverse() * odom;
+    const Cloud in_guess = transformed(scan, guess * odom.inverse());
+    const Cloud reference = nearest_scans(model_, in_guess.origin.translation, config_.model_scans);
+    // Coarse to fine: thinned scans within the odometry's bounds first, then every selected
+    // point within tight bounds about the coarse result.
+    registration::PairConfig coarse = config_.registration;
+    const double driven = (odom.translation() - odometry_.back().translation()).norm();
+    coarse.bounds.horizontal_m += driven * config_.bounds_per_m.horizontal_m;
+    coarse.bounds.vertical_m += driven * config_.bounds_per_m.vertical_m;
+    coarse.bounds.yaw_rad += driven * config_.bounds_per_m.yaw_rad;
+    coarse.bounds.tilt_rad += driven * config_.bounds_per_m.tilt_rad;
+    coarse.selection.voxel_m = std::max(coarse.selection.voxel_m, config_.coarse_voxel_m);
+    coarse.model_voxel_m = std::max(coarse.model_voxel_m, 0.5 * config_.coarse_voxel_m);
+    const registration::PairResult first = registration::register_pair(reference, in_guess, coarse);
+    registration::PairConfig fine = config_.registration;
+    fine.bounds = config_.fine_bounds;
+    const Cloud in_first = transformed(in_guess, first.icp.transform);
+    step.registration = registration::register_pair(reference, in_first, fine);
+    step.registration.icp.iterations += first.icp.iterations;
+    const auto& icp = step.registration.icp;
+    step.registered =
+        icp.correspondences >= config_.min_correspondences && icp.rmse_m <= config_.max_rmse_m;
+    pose = step.registered ? step.registration.reading_pose : guess;
+  }
+  step.pose = pose;
+  model_.push_back(transformed(scan, pose * odom.inverse()));
+  poses_.push_back(pose);
+  odometry_.push_back(odom);
+
+  // §4.1: the hexahedral map about the scanner, merged into the mobility grid.
+  const Eigen::Vector3d scanner = (pose * scan.mount.drive_in_base).translation();
+  if (!accumulator_) {
+    HexMapConfig hex = config_.hex_map;
+    hex.floor_z_m = pose.translation().z();
+    accumulator_.emplace(0.5 * (config_.grid_min + config_.grid_max), hex);
+  }
+  accumulator_->add(registration::world_points(model_.back()), scanner);
+  hex_ = accumulator_->map(scanner);
+  grid_.merge(hex_);
+  const Eigen::Vector2d here = pose.translation().head<2>();
+  grid_.mark_free(here, config_.hex_map.robot_radius_m);
+  visited_.push_back(here);
+  topology_.add_scan(hex_);
+
+  if (hex_.scanner_cell < 0 || int(model_.size()) >= config_.max_scans) {
+    step.done = true;
+    step.stop_reason = hex_.scanner_cell < 0 ? StopReason::kOutsideMap : StopReason::kMaxScans;
+    return step;
+  }
+  // §4.2 / §6.2 (or the frontier), then a path; unreachable targets are dropped and replaced.
+  step.stop_reason = StopReason::kUnreachable;
+  for (int attempt = 0; attempt < config_.max_rejections; ++attempt) {
+    Plan plan;
+    if (config_.strategy == Strategy::kPaper) {
+      plan = topology_.next(hex_);
+    } else if (auto f = grid_.nearest_frontier(here, visited_, config_.frontier)) {
+      plan.decision = Decision::kBest;
+      plan.target = *f;
+    }
+    if (plan.decision == Decision::kStop) {
+      step.stop_reason = StopReason::kNoOpenTree;
+      break;
+    }
+    if (auto p = grid_.path(here, plan.target, config_.path)) {
+      step.plan = plan;
+      step.path = std::move(*p);
+      step.stop_reason = StopReason::kNone;
+      return step;
+    }
+    ++step.rejected;
+    topology_.reject(plan.target);
+    visited_.push_back(plan.target);  // the frontier baseline skips it from now on
+  }
+  step.done = true;
+  return step;
+}
+
+}  // namespace yawscan::core::reconstruct

@@ -1,0 +1,99 @@
+// The mobility grid (core/reconstruct/motion_grid.hpp): hexahedral maps merged (blocked wins,
+// movable over possibly movable over unseen), A* around a wall through its gap with straightened
+// waypoints on free cells, no path into an enclosed space, a blocked goal reached within the
+// tolerance, and the nearest frontier by path length.
+#include "yawscan/core/reconstruct/motion_grid.hpp"
+
+#include <gtest/gtest.h>
+
+namespace yawscan::core::reconstruct {
+namespace {
+
+// A 10 x 10 m hexahedral map about (5, 5): all movable, with a wall at x = 5 except a gap at
+// y 8..9, and the cells beyond x = 9 unseen.
+HexMap walled_map() {
+  HexMap m;
+  m.size = 101;
+  m.layers = 1;
+  m.cell_m = 0.1;
+  m.origin = Eigen::Vector2d(5, 5) - Eigen::Vector2d::Constant(50.5 * 0.1);
+  m.scanner_cell = 50 * m.size + 50;
+  const std::size_t cells = std::size_t(m.size) * std::size_t(m.size);
+  m.motion.assign(cells, Motion::kMovable);
+  m.blocked.assign(cells, 0);
+  for (std::size_t c = 0; c < cells; ++c) {
+    const Eigen::Vector2d p = m.centre(int(c));
+    if (std::abs(p.x() - 5.0) < 0.35 && !(p.y() > 8.0 && p.y() < 9.0)) m.blocked[c] = 1;
+    if (p.x() > 9.0) m.motion[c] = Motion::kImmovable;
+    if (p.x() > 8.5 && p.x() <= 9.0) m.motion[c] = Motion::kPossiblyMovable;
+  }
+  return m;
+}
+
+TEST(MotionGrid, MergesHexMaps) {
+  MotionGrid g({0, 0}, {10, 10}, 0.1);
+  EXPECT_EQ(g.count(GridCell::kUnseen), std::size_t(100 * 100));
+  g.merge(walled_map());
+  EXPECT_EQ(g.at(g.cell_of({2, 2}) % g.width(), g.cell_of({2, 2}) / g.width()), GridCell::kFree);
+  const int wall = g.cell_of({5.0, 3.0}), unsure = g.cell_of({8.7, 3.0}),
+            unseen = g.cell_of({9.5, 3.0});
+  EXPECT_EQ(g.at(wall % g.width(), wall / g.width()), GridCell::kBlocked);
+  EXPECT_EQ(g.at(unsure % g.width(), unsure / g.width()), GridCell::kUnsure);
+  EXPECT_EQ(g.at(unseen % g.width(), unseen / g.width()), GridCell::kUnseen);
+  // A second map that finds the wall's cells movable does not clear them.
+  HexMap open = walled_map();
+  std::fill(open.blocked.begin(), open.blocked.end(), 0);
+  g.merge(open);
+  EXPECT_EQ(g.at(wall % g.width(), wall / g.width()), GridCell::kBlocked);
+}
+
+TEST(MotionGrid, PlansAroundTheWallThroughTheGap) {
+  MotionGrid g({0, 0}, {10, 10}, 0.1);
+  g.merge(walled_map());
+  const auto path = g.path({2.0, 2.0}, {7.0, 2.0});
+  ASSERT_TRUE(path);
+  EXPECT_EQ(path->front(), Eigen::Vector2d(2.0, 2.0));
+  EXPECT_LE((path->back() - Eigen::Vector2d(7.0, 2.0)).norm(), PathConfig{}.goal_tolerance_m);
+  EXPECT_GE(path->size(), 3u);  // straightened: a few corners, not a cell chain
+  EXPECT_LE(path->size(), 8u);
+  double length = 0.0, top = 0.0;
+  for (std::size_t i = 1; i < path->size(); ++i) {
+    EXPECT_TRUE(g.line_free((*path)[i - 1], (*path)[i])) << i;
+    length += ((*path)[i] - (*path)[i - 1]).norm();
+    top = std::max(top, (*path)[i].y());
+  }
+  EXPECT_GT(top, 8.0);  // through the gap
+  EXPECT_LT(length, 1.2 * (2.0 * std::hypot(3.0, 6.5)));
+}
+
+TEST(MotionGrid, NoPathIntoAnEnclosedSpaceAndBlockedGoalsWithinTolerance) {
+  MotionGrid g({0, 0}, {10, 10}, 0.1);
+  HexMap m = walled_map();
+  for (std::size_t c = 0; c < m.blocked.size(); ++c) {
+    const Eigen::Vector2d p = m.centre(int(c));
+    if (std::abs(p.x() - 5.0) < 0.35) m.blocked[c] = 1;  // the gap closed
+  }
+  g.merge(m);
+  EXPECT_FALSE(g.path({2.0, 2.0}, {7.0, 2.0}));
+  // A goal on the wall: the path stops on a free cell within the tolerance.
+  const auto near = g.path({2.0, 2.0}, {4.75, 2.0});
+  ASSERT_TRUE(near);
+  EXPECT_LE((near->back() - Eigen::Vector2d(4.75, 2.0)).norm(), PathConfig{}.goal_tolerance_m);
+}
+
+TEST(MotionGrid, FindsTheNearestFrontierByPathLength) {
+  MotionGrid g({0, 0}, {10, 10}, 0.1);
+  g.merge(walled_map());
+  // The only frontier: free cells beside the unsure band at x 8.5 .. 9, reached via the gap.
+  const auto f = g.nearest_frontier({2.0, 2.0}, {});
+  ASSERT_TRUE(f);
+  EXPECT_NEAR(f->x(), 8.45, 0.1);
+  EXPECT_GT(f->y(), 6.5);  // the nearest by path: close to the gap, not straight across
+  // Visited there: the next one is elsewhere along the band.
+  const auto g2 = g.nearest_frontier({2.0, 2.0}, {*f});
+  ASSERT_TRUE(g2);
+  EXPECT_GT((*g2 - *f).norm(), FrontierConfig{}.repeat_radius_m - 1e-9);
+}
+
+}  // namespace
+}  // namespace yawscan::core::reconstruct
