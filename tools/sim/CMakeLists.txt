@@ -8,7 +8,7 @@ yawscan_library(yawscan_sim
     src/sim_gpio_chip.cpp
     src/world/world.cpp src/world/world_loader.cpp src/world/ground_truth_files.cpp
     src/world/mesh.cpp src/world/ray_caster.cpp src/world/beam_model.cpp
-    src/world_scene.cpp src/simulation.cpp src/static_scan.cpp
+    src/world_scene.cpp src/simulation.cpp src/static_scan.cpp src/reconstruct_run.cpp src/reconstruct_files.cpp
   PUBLIC_DEPS yawscan_drivers nlohmann_json::nlohmann_json
   PRIVATE_DEPS PkgConfig::MODBUS yaml-cpp)
 # find_world() looks in $YAWSCAN_WORLDS, the source tree's config/worlds, then where they install.
@@ -30,3 +30,8 @@ add_executable(yawscan-sim src/sim_main.cpp)
 target_link_libraries(yawscan-sim PRIVATE yawscan_sim CLI11::CLI11)
 yawscan_target_options(yawscan-sim)
 install(TARGETS yawscan-sim RUNTIME DESTINATION bin)
+
+add_executable(yawscan-sim-reconstruct src/sim_reconstruct_main.cpp)
+target_link_libraries(yawscan-sim-reconstruct PRIVATE yawscan_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+yawscan_target_options(yawscan-sim-reconstruct)
+install(TARGETS yawscan-sim-reconstruct RUNTIME DESTINATION bin)

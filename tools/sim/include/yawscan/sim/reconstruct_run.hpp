@@ -1,0 +1,51 @@
+// The reconstruction loop on the simulated robot, stop and scan (paper 000 §6.2): the robot
+// stands, takes a whole yawing scan (static_scan.hpp, the people walking on meanwhile), hands it
+// to core::reconstruct::Reconstruction in its odometry's frame, and drives the path it gets back
+// — turning on the spot towards each waypoint, then straight — with an odometry that drifts
+// (scale and heading error per metre, seeded), until the loop says done. Time advances by the
+// scan's duration and the drive at the configured speeds (where the people are).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "yawscan/core/reconstruct/reconstruction.hpp"
+#include "yawscan/sim/static_scan.hpp"
+#include "yawscan/sim/world/ray_caster.hpp"
+
+namespace yawscan::sim {
+
+struct ReconstructRunConfig {
+  StaticScanConfig scan;  // mount, lines, beams (time_s is set per scan)
+  double speed_m_s = 0.3;
+  double turn_rad_s = 0.5;
+  double scan_duration_s = 4.8;            // one turn of the drive
+  double odometry_scale_error = 0.02;      // distance driven reads this much long
+  double odometry_yaw_error_rad_m = 0.01;  // heading error per metre driven
+  std::uint32_t seed = 1;                  // the beams' noise
+};
+
+struct ScanRecord {
+  Eigen::Isometry3d truth, odometry, registered;
+  double time_s = 0.0;  // when the scan started
+  core::reconstruct::ReconstructionStep step;
+};
+
+struct ReconstructRun {
+  std::vector<ScanRecord> scans;
+  double path_m = 0.0;             // driven, true
+  double time_s = 0.0;             // simulated, to the last scan's end
+  bool stopped_by_itself = false;  // the planner ran out of trees (frontiers)
+  core::reconstruct::StopReason stop_reason = core::reconstruct::StopReason::kNone;
+};
+
+// Runs `loop` from the world's start pose. `on_scan` (may be empty) sees each record as it is made.
+ReconstructRun run_reconstruction(const world::RayCaster& caster,
+                                  core::reconstruct::Reconstruction& loop,
+                                  const ReconstructRunConfig& config,
+                                  const std::function<void(const ScanRecord&)>& on_scan = {});
+
+}  // namespace yawscan::sim

@@ -1,0 +1,105 @@
+// yawscan-sim-reconstruct: paper 000's autonomous reconstruction on the simulated robot, stop and
+// scan (sim/reconstruct_run.hpp): scans, masks, registers, maps, chooses the next position (the
+// paper's planner or the nearest-frontier baseline), drives there, and repeats until the
+// topological map has no open tree. Writes the run to --out (sim/reconstruct_files.hpp) and
+// prints one JSON line per scan, then the run's summary.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+
+#include "yawscan/sim/reconstruct_files.hpp"
+#include "yawscan/sim/reconstruct_run.hpp"
+#include "yawscan/sim/world/world_loader.hpp"
+
+int main(int argc, char** argv) {
+  using namespace yawscan;
+  CLI::App app{"yawscan-sim-reconstruct: autonomous 3D reconstruction on the simulated robot"};
+  std::string world_name = "office", out = "yawscan-reconstruct", strategy = "paper";
+  core::reconstruct::ReconstructionConfig loop;
+  sim::ReconstructRunConfig run_config;
+  run_config.scan.mount = sim::default_mount();
+  bool hex_maps = true, no_intensity = false, perfect = false;
+  app.add_option("--world", world_name, "world name or YAML file")->capture_default_str();
+  app.add_option("--out", out, "output directory")->capture_default_str();
+  app.add_option("--strategy", strategy, "paper (paper 000 §4.2) or frontier (the baseline)")
+      ->check(CLI::IsMember({"paper", "frontier"}))
+      ->capture_default_str();
+  app.add_option("--beta", loop.hex_map.beta, "CAC's weight in S (small: fast, large: detailed)")
+      ->capture_default_str();
+  app.add_option("--max-scans", loop.max_scans, "a safety stop")->capture_default_str();
+  app.add_option("--reliable-range", loop.planner.reliable_range_m)->capture_default_str();
+  app.add_option("--max-range", loop.planner.max_range_m)->capture_default_str();
+  app.add_option("--min-gain", loop.planner.min_gain)->capture_default_str();
+  app.add_option("--seed", run_config.seed, "the beams' noise")->capture_default_str();
+  app.add_option("--beams", run_config.scan.beams,
+                 "beams per line over 180 deg (181: 1 deg, 361: 0.5 deg)")
+      ->capture_default_str();
+  app.add_option("--lines", run_config.scan.lines, "lines per scan (360: one per degree)")
+      ->capture_default_str();
+  app.add_option("--odometry-scale-error", run_config.odometry_scale_error)->capture_default_str();
+  app.add_option("--odometry-yaw-error", run_config.odometry_yaw_error_rad_m, "rad per metre")
+      ->capture_default_str();
+  app.add_flag("!--no-hex-maps", hex_maps, "skip maps/hex_mapNNN.png");
+  app.add_flag("--perfect-localisation", perfect,
+               "an exact odometry and no registration: the planner measured alone");
+  app.add_flag("--no-intensity", no_intensity, "registration without the intensity gate");
+  app.add_option("--model-scans", loop.model_scans, "scans registered against")
+      ->capture_default_str();
+  app.add_option("--max-iterations", loop.registration.icp.max_iterations)->capture_default_str();
+  app.add_option("--min-range", loop.registration.selection.min_range_m)->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  auto world = sim::world::load_named_world(world_name);
+  if (!world) {
+    std::fprintf(stderr, "yawscan-sim-reconstruct: %s\n", world.error().message.c_str());
+    return 2;
+  }
+  loop.strategy = strategy == "paper" ? core::reconstruct::Strategy::kPaper
+                                      : core::reconstruct::Strategy::kFrontier;
+  // The mobility grid spans the world's walls with a margin (the robot does not know more).
+  Eigen::AlignedBox2d bounds;
+  for (const auto& wall : world->walls)
+    for (const auto& p : wall.polyline) bounds.extend(p);
+  if (!bounds.isEmpty()) {
+    loop.grid_min = bounds.min() - Eigen::Vector2d::Constant(2.0);
+    loop.grid_max = bounds.max() + Eigen::Vector2d::Constant(2.0);
+  }
+  loop.registration.use_intensity = !no_intensity;
+  if (perfect) {
+    loop.register_scans = false;
+    run_config.odometry_scale_error = run_config.odometry_yaw_error_rad_m = 0.0;
+  }
+  const sim::world::RayCaster caster(*world);
+  core::reconstruct::Reconstruction reconstruction(loop);
+  std::vector<sim::Picture> pictures;
+  const auto t0 = std::chrono::steady_clock::now();
+  const sim::ReconstructRun run =
+      sim::run_reconstruction(caster, reconstruction, run_config, [&](const sim::ScanRecord& r) {
+        if (hex_maps) pictures.push_back(sim::hex_map_picture(reconstruction.last_hex_map()));
+        const Eigen::Vector3d e = r.registered.translation() - r.truth.translation();
+        nlohmann::json j = {{"scan", r.step.scan},
+                            {"x_m", r.truth.translation().x()},
+                            {"y_m", r.truth.translation().y()},
+                            {"error_m", e.norm()},
+                            {"decision", r.step.done ? "stop" : to_string(r.step.plan.decision)}};
+        if (!r.step.done) j["target"] = {r.step.plan.target.x(), r.step.plan.target.y()};
+        std::printf("%s\n", j.dump().c_str());
+        std::fflush(stdout);
+      });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (auto ok = sim::write_reconstruction(out, reconstruction, run, *world, pictures, wall); !ok) {
+    std::fprintf(stderr, "yawscan-sim-reconstruct: %s\n", ok.error().message.c_str());
+    return 1;
+  }
+  nlohmann::json summary = {{"scans", run.scans.size()},
+                            {"path_m", run.path_m},
+                            {"sim_time_s", run.time_s},
+                            {"wall_time_s", wall},
+                            {"stopped_by_itself", run.stopped_by_itself},
+                            {"stop_reason", core::reconstruct::to_string(run.stop_reason)},
+                            {"out", out}};
+  std::printf("%s\n", summary.dump().c_str());
+  return 0;
+}
