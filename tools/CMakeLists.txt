@@ -5,7 +5,8 @@ add_executable(yawscanctl
   yawscanctl/base_commands.cpp yawscanctl/demo_command.cpp yawscanctl/replay_command.cpp
   yawscanctl/child_process.cpp yawscanctl/daemon_call.cpp yawscanctl/eval_command.cpp
   yawscanctl/scan_commands.cpp yawscanctl/stream_common.cpp yawscanctl/record_command.cpp
-  yawscanctl/stream_command.cpp yawscanctl/map2d_command.cpp yawscanctl/register_command.cpp)
+  yawscanctl/stream_command.cpp yawscanctl/map2d_command.cpp yawscanctl/register_command.cpp
+  yawscanctl/eval_reconstruct_command.cpp)
 target_link_libraries(yawscanctl PRIVATE yawscan_daemon yawscan_config yawscan_drivers yawscan_eval
   CLI11::CLI11)
 yawscan_target_options(yawscanctl)

@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cmake --preset release > /dev/null
-cmake --build --preset release -j 2 --target yawscand yawscanctl yawscan-sim > /dev/null
+cmake --build --preset release -j 2 --target yawscand yawscanctl yawscan-sim yawscan-sim-reconstruct > /dev/null
 bin=build/release
 
 echo "== yawscanctl config validate config/yawscand.yaml"

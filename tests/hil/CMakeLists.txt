@@ -4,8 +4,9 @@
 # the machine so that the scans' timing and so their accuracy suffer.
 yawscan_test(daemon_hil_tests
   SOURCES process.cpp daemon_process_test.cpp register_command_test.cpp
+          reconstruct_command_test.cpp
   LIBS nlohmann_json::nlohmann_json LABEL hil)
-add_dependencies(daemon_hil_tests yawscand yawscanctl yawscan-sim-lms)
+add_dependencies(daemon_hil_tests yawscand yawscanctl yawscan-sim-lms yawscan-sim-reconstruct)
 
 yawscan_test(lms_hil_tests
   SOURCES process.cpp lms_pty_test.cpp

@@ -21,6 +21,7 @@ void add_base_commands(CLI::App& app, Action& action);
 void add_demo_command(CLI::App& app, Action& action);
 void add_replay_command(CLI::App& app, Action& action);
 void add_eval_commands(CLI::App& app, Action& action);
+void add_eval_reconstruct_command(CLI::App& eval, Action& action);  // under `eval`
 void add_map2d_command(CLI::App& app, Action& action);
 void add_record_command(CLI::App& app, Action& action);
 void add_stream_commands(CLI::App& app, Action& action);

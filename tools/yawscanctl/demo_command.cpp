@@ -189,13 +189,55 @@ nlohmann::ordered_json evaluate_map2d(const fs::path& map_dir, const std::string
   return j;
 }
 
+// --mode reconstruct: paper 000's autonomous reconstruction, stop and scan, in-process against
+// the world (yawscan-sim-reconstruct; the daemon's devices are not in this loop yet), then the
+// run scored like `yawscanctl eval reconstruct`.
+int run_demo_reconstruct(DemoOptions& o) {
+  if (o.world.empty()) o.world = "office";
+  const fs::path out = fs::absolute(o.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return fail("cannot create " + out.string() + ": " + ec.message());
+  const std::string bin = find_program("yawscan-sim-reconstruct", {"sim", "../tools/sim", "."});
+  std::printf("demo: world '%s', mode reconstruct, output %s\n", o.world.c_str(),
+              out.string().c_str());
+  std::fflush(stdout);
+  auto child =
+      ChildProcess::spawn({bin, "--world", o.world, "--out", out.string()},
+                          (out / "reconstruct.log").string(), (out / "reconstruct.err").string());
+  if (!child) return fail(child.error().message);
+  std::optional<int> code;
+  while (!(code = child->wait_exit(std::chrono::milliseconds(500)))) {
+    if (g_interrupted) child->signal(SIGTERM);
+  }
+  if (*code != 0)
+    return fail("yawscan-sim-reconstruct exited with " + std::to_string(*code) + " (see " +
+                (out / "reconstruct.err").string() + ")");
+  std::printf("demo: reconstructed; scoring against %s\n", (out / "ground_truth").string().c_str());
+  std::fflush(stdout);
+  const std::string ctl = (fs::path(executable_dir()) / "yawscanctl").string();
+  auto eval = ChildProcess::spawn(
+      {ctl, "eval", "reconstruct", "--truth", (out / "ground_truth").string(), out.string()},
+      (out / "evaluation.txt").string(), (out / "evaluation.err").string());
+  if (!eval) return fail(eval.error().message);
+  std::optional<int> ecode;
+  while (!(ecode = eval->wait_exit(std::chrono::milliseconds(500)))) {
+    if (g_interrupted) eval->signal(SIGTERM);
+  }
+  if (auto text = drivers::read_file((out / "evaluation.txt").string())) {
+    std::printf("%s", text->c_str());
+  }
+  std::printf("demo: model in %s/clouds, maps in %s/maps, report %s/run.json\n",
+              out.string().c_str(), out.string().c_str(), out.string().c_str());
+  return *ecode == 0 ? kOk : kFailure;
+}
+
 int run_demo(DemoOptions o) {
   const bool map2d = o.mode == "map2d";
   if (o.mode == "reconstruct") {
-    std::fprintf(stderr,
-                 "yawscanctl demo: mode 'reconstruct' arrives with the autonomous reconstruction "
-                 "issue; 'drive' and 'map2d' run today\n");
-    return kUsage;
+    ::signal(SIGINT, [](int) { g_interrupted = 1; });
+    ::signal(SIGTERM, [](int) { g_interrupted = 1; });
+    return run_demo_reconstruct(o);
   }
   if (o.world.empty()) o.world = map2d ? "bakery" : "office";
   if (o.pattern.empty()) o.pattern = map2d ? "yawing_top" : "yawing";

@@ -1,7 +1,7 @@
-// yawscanctl eval cloud | map2d: scores results against the simulator's ground truth (tools/eval):
-// 3D clouds by the distance of their points to the true surfaces (as made, uncompensated and
-// rotation-only), 2D line maps by coverage of the true walls, spurious length, endpoint and path
-// errors and the NEES of the final pose.
+// yawscanctl eval cloud | map2d (| reconstruct: eval_reconstruct_command.cpp): scores results
+// against the simulator's ground truth (tools/eval): 3D clouds by the distance of their points to
+// the true surfaces (as made, uncompensated and rotation-only), 2D line maps by coverage of the
+// true walls, spurious length, endpoint and path errors and the NEES of the final pose.
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -216,6 +216,7 @@ void add_eval_commands(CLI::App& app, Action& action) {
   static EvalCloudOptions opts;
   CLI::App* ev = app.add_subcommand("eval", "score results against the simulator's ground truth");
   ev->require_subcommand(1);
+  add_eval_reconstruct_command(*ev, action);
 
   CLI::App* c = ev->add_subcommand(
       "cloud",

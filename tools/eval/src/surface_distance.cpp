@@ -166,6 +166,65 @@ std::uint32_t SurfaceDistance::build(std::uint32_t begin, std::uint32_t end,
   return self;
 }
 
+namespace {
+
+// Möller–Trumbore: the ray parameter of the hit in (eps, t_max), or none.
+bool ray_hits(const Vector3d& o, const Vector3d& d, double t_max, const Triangle& tri) {
+  const Vector3d e1 = tri.b - tri.a, e2 = tri.c - tri.a;
+  const Vector3d p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-12) return false;
+  const double inv = 1.0 / det;
+  const Vector3d s = o - tri.a;
+  const double u = s.dot(p) * inv;
+  if (u < 0.0 || u > 1.0) return false;
+  const Vector3d q = s.cross(e1);
+  const double v = d.dot(q) * inv;
+  if (v < 0.0 || u + v > 1.0) return false;
+  const double t = e2.dot(q) * inv;
+  return t > 1e-9 && t < t_max;
+}
+
+// Slab test of the segment o + t d, t in [0, t_max], against a box.
+bool ray_box(const Vector3d& o, const Vector3d& inv_d, double t_max, const Eigen::AlignedBox3d& b) {
+  double lo = 0.0, hi = t_max;
+  for (int k = 0; k < 3; ++k) {
+    double t0 = (b.min()[k] - o[k]) * inv_d[k], t1 = (b.max()[k] - o[k]) * inv_d[k];
+    if (t0 > t1) std::swap(t0, t1);
+    lo = std::max(lo, t0);
+    hi = std::min(hi, t1);
+    if (lo > hi) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool SurfaceDistance::segment_hits(const Vector3d& a, const Vector3d& b, double margin_m) const {
+  if (nodes_.empty()) return false;
+  const double len = (b - a).norm();
+  if (len <= margin_m) return false;
+  const Vector3d d = (b - a) / len;
+  const double t_max = len - margin_m;
+  const Vector3d inv_d(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z());
+  std::array<std::uint32_t, 72> stack{};
+  std::size_t top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (!ray_box(a, inv_d, t_max, node.box)) continue;
+    if (node.count > 0) {
+      for (std::uint32_t i = node.first; i < node.first + node.count; ++i)
+        if (ray_hits(a, d, t_max, triangles_[i])) return true;
+      continue;
+    }
+    const std::uint32_t index = std::uint32_t(&node - nodes_.data());
+    stack[top++] = index + 1;
+    stack[top++] = node.first;
+  }
+  return false;
+}
+
 SurfaceHit SurfaceDistance::closest(const Vector3d& p) const {
   SurfaceHit best;
   if (nodes_.empty()) return best;

@@ -46,6 +46,9 @@ class SurfaceDistance {
 
   SurfaceHit closest(const Eigen::Vector3d& p) const;
   double distance(const Eigen::Vector3d& p) const { return closest(p).distance_m; }
+  // Whether the open segment from `a` to `b`, shortened by `margin_m` at b's end, crosses a
+  // triangle (line of sight: b is visible from a when it does not).
+  bool segment_hits(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double margin_m) const;
 
   std::size_t size() const { return input_size_; }          // triangles given
   std::size_t pieces() const { return triangles_.size(); }  // after splitting
