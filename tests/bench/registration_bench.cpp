@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "yawscan/core/reconstruct/hex_map.hpp"
+#include "yawscan/core/reconstruct/motion_grid.hpp"
+#include "yawscan/core/reconstruct/next_position.hpp"
 #include "yawscan/core/registration/icp.hpp"
 #include "yawscan/core/registration/point_selection.hpp"
 #include "yawscan/sim/static_scan.hpp"
@@ -141,6 +143,38 @@ void BM_HexMap(benchmark::State& state) {
       double(movable) / double(config.candidate_stride * config.candidate_stride);
 }
 BENCHMARK(BM_HexMap)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+
+// Planning one next position over 40 x 40 m at 10 cm (issue 9's <= 100 ms): the accumulated map
+// of two registered scans classified and scored from where the robot stands (map(): states,
+// motion, HAC/CAC/S on every range(0)-th cell), then the topological map's node and eq. 4's
+// choice, then the A* path to it on the mobility grid.
+void BM_PlanNext(benchmark::State& state) {
+  const Fixture& f = fixture();
+  reconstruct::HexMapConfig config;
+  config.candidate_stride = int(state.range(0));
+  const Eigen::Isometry3d model_drive = f.model.origin.isometry() * f.model.mount.drive_in_base;
+  const Eigen::Isometry3d drive = f.reading.origin.isometry() * f.reading.mount.drive_in_base;
+  reconstruct::HexMapAccumulator acc(drive.translation().head<2>(), config);
+  acc.add(world_points(f.model), model_drive.translation());
+  acc.add(world_points(f.reading), drive.translation());
+  const reconstruct::HexMap first = acc.map(model_drive.translation());
+  reconstruct::MotionGrid grid(drive.translation().head<2>() - Eigen::Vector2d(20, 20),
+                               drive.translation().head<2>() + Eigen::Vector2d(20, 20), 0.1);
+  grid.merge(first);
+  std::size_t waypoints = 0;
+  for (auto _ : state) {
+    const reconstruct::HexMap m = acc.map(drive.translation());
+    reconstruct::TopologicalMap topology;
+    topology.add_scan(first);
+    topology.add_scan(m);
+    const reconstruct::Plan plan = topology.next(m);
+    const auto path = grid.path(drive.translation().head<2>(), plan.target);
+    waypoints = path ? path->size() : 0;
+    benchmark::DoNotOptimize(plan.target.data());
+  }
+  state.counters["waypoints"] = double(waypoints);
+}
+BENCHMARK(BM_PlanNext)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace yawscan::core::registration
