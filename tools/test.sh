@@ -2,21 +2,24 @@
 # The whole test suite, as CI runs it (README line 2): formatting, then per preset
 #   release  build with -Werror, every test (unit, pipeline, HIL, service-file checks)
 #   kernel   tests/kernel (SocketCAN, libgpiod) in a qemu VM on Debian's kernel (tests/kernel/run.sh)
-#   asan     ASan+UBSan build of the tests and the programs they run, every test
-#   tsan     TSan build, the pipeline and HIL tests
-#   fuzz     clang libFuzzer targets, each run for YAWSCAN_FUZZ_SECONDS (default 10)
+#   asan     clang ASan+UBSan build of the daemon, the pipeline and the HIL tests, which it runs
+#   tsan     TSan build, the same tests
+#   fuzz     the libFuzzer targets in the asan tree, each run for YAWSCAN_FUZZ_SECONDS (default 10)
+# The sanitizer stages drive their daemon with release's yawscanctl and simulators (built first if
+# missing): what runs sanitized is the daemon and what the test processes link.
 #   aarch64  cross build of yawscan_core and its tests, run under qemu-user
 # and ends with one line "tests: N passed, M failed". Stages: YAWSCAN_STAGES="release asan".
 set -uo pipefail
 cd "$(dirname "$0")/.."
 export YAWSCAN_WERROR=1
-stages=${YAWSCAN_STAGES:-"format release kernel asan tsan fuzz aarch64"}
+stages=${YAWSCAN_STAGES:-"format release kernel asan fuzz tsan aarch64"}
 jobs=${YAWSCAN_JOBS:-2}            # compiler processes
 test_jobs=${YAWSCAN_TEST_JOBS:-3}  # tests at once: the HIL tests mostly wait on the simulators
 passed=0
 failed=0
 failures=()
 started=$(date +%s)
+tools="yawscanctl yawscan-sim yawscan-sim-lms yawscan-sim-reconstruct"  # what the HIL tests drive
 
 note() { printf '\n=== %s (%ds)\n' "$*" "$(( $(date +%s) - started ))"; }
 
@@ -97,20 +100,20 @@ for stage in $stages; do
       fi
       ;;
     asan)
-      note "asan: build the tests (and what they run) and run every test"
-      build asan --target yawscan_tests_unit yawscan_tests_pipeline yawscan_tests_hil yawscand &&
-        run_ctest asan
+      note "asan: build and run the pipeline and HIL tests (clang, ASan+UBSan)"
+      build release --target $tools && build asan --target yawscan_tests_pipeline yawscan_tests_hil &&
+        run_ctest asan -L "pipeline|hil"
       ;;
     tsan)
       note "tsan: build and run the pipeline and HIL tests"
-      build tsan --target yawscan_tests_pipeline yawscan_tests_hil &&
+      build release --target $tools && build tsan --target yawscan_tests_pipeline yawscan_tests_hil &&
         CTEST_JOBS=$jobs run_ctest tsan -L "pipeline|hil"  # TSan is slow: no more than the cores
       ;;
     fuzz)
-      note "fuzz: libFuzzer targets"
+      note "fuzz: libFuzzer targets (in the asan tree)"
       # shellcheck disable=SC2046  # one word per target
-      build fuzz --target $(tests/fuzz/run.sh --list) \
-        && check "fuzz" tests/fuzz/run.sh build/fuzz "${YAWSCAN_FUZZ_SECONDS:-10}"
+      build asan --target $(tests/fuzz/run.sh --list) \
+        && check "fuzz" tests/fuzz/run.sh build/asan "${YAWSCAN_FUZZ_SECONDS:-10}"
       ;;
     aarch64)
       note "aarch64: cross build of yawscan_core and its tests, run under qemu-aarch64"

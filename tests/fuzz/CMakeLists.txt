@@ -1,4 +1,4 @@
-# libFuzzer targets for every parser (clang; `cmake --preset fuzz`). tests/fuzz/run.sh runs
+# libFuzzer targets for every parser (clang; built in the `asan` preset's tree). tests/fuzz/run.sh runs
 # each for a bounded time from its seed corpus.
 function(yawscan_fuzzer name source)
   add_executable(${name} ${source})

@@ -17,8 +17,10 @@
 namespace yawscan::test {
 
 inline const std::string kBin = YAWSCAN_BINARY_DIR;
-inline const std::string kDaemon = kBin + "/daemon/yawscand";
-inline const std::string kCtl = kBin + "/tools/yawscanctl";
+inline const std::string kDaemon = kBin + "/daemon/yawscand";  // the program under test
+// The programs the tests drive it with (YAWSCAN_TOOLS_DIR: a sanitizer build runs release's).
+inline const std::string kTools = YAWSCAN_TOOLS_DIR;
+inline const std::string kCtl = kTools + "/yawscanctl";
 inline constexpr auto kPatience = std::chrono::seconds(30);  // the machine is small and shared
 
 class DaemonFixture : public ::testing::Test {

@@ -163,7 +163,7 @@ TEST_F(DaemonProcess, ASecondDaemonOnTheSameSocketRefusesToStart) {
 // appears at the same path it is back to streaming quickly.
 TEST_F(DaemonProcess, StreamsFromTheSimulatedLmsAndRecoversFromUnplugAndReplug) {
   const std::string link = (dir_ / "lms291").string();
-  const std::string sim = kBin + "/tools/sim/yawscan-sim-lms";
+  const std::string sim = kTools + "/sim/yawscan-sim-lms";
   auto start_sim = [&] {
     auto p = std::make_unique<Process>(std::vector<std::string>{sim, "--link", link},
                                        std::map<std::string, std::string>{},
@@ -220,9 +220,9 @@ TEST_F(DaemonProcess, StreamsFromTheSimulatedLmsAndRecoversFromUnplugAndReplug) 
 // stalls of the scan stream and an unplug. The daemon counts each and keeps streaming.
 TEST_F(DaemonProcess, KeepsStreamingThroughInjectedFaults) {
   const std::string link = (dir_ / "lms291").string();
-  Process sim({kBin + "/tools/sim/yawscan-sim-lms", "--link", link, "--seed", "3", "--flip",
-               "0.0005", "--drop", "0.0005", "--garbage-every", "0.5", "--stall-every", "3",
-               "--stall-for", "1", "--unplug-every", "6", "--unplug-for", "0.5"},
+  Process sim({kTools + "/sim/yawscan-sim-lms", "--link", link, "--seed", "3", "--flip", "0.0005",
+               "--drop", "0.0005", "--garbage-every", "0.5", "--stall-every", "3", "--stall-for",
+               "1", "--unplug-every", "6", "--unplug-for", "0.5"},
               {}, (dir_ / "sim.log").string());
   ASSERT_TRUE(eventually([&] { return fs::exists(link); }, kPatience));
   write_config("{priority: 12}", link);

@@ -219,7 +219,9 @@ class EveryBaudAndVariant : public HostDriverSequence,
                             public ::testing::WithParamInterface<BaudVariant> {};
 
 TEST_P(EveryBaudAndVariant, StreamsFullScans) {
-  const auto [baud, v] = GetParam();
+  // Not a structured binding: clang 14 cannot capture one in the lambda below.
+  const Baud baud = GetParam().baud;
+  const Variant v = GetParam().variant;
   if (baud != Baud::k9600) {
     expect_mode_ok(request_baud(baud));
     switch_port(static_cast<std::uint32_t>(baud), 50ms);

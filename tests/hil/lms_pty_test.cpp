@@ -172,7 +172,7 @@ TEST_F(LmsOverPty, RefusedCommandIsAnErrorNotATimeout) {
   EXPECT_EQ(r.error().code, core::ErrorCode::kRefused);
 }
 
-const std::string kCtl = std::string(YAWSCAN_BINARY_DIR) + "/tools/yawscanctl";
+const std::string kCtl = std::string(YAWSCAN_TOOLS_DIR) + "/yawscanctl";
 
 TEST_F(LmsOverPty, ProbeToolReportsTheUnit) {
   start_sim();

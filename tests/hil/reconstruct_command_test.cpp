@@ -13,7 +13,7 @@
 namespace yawscan::test {
 namespace {
 
-const std::string kReconstruct = kBin + "/tools/sim/yawscan-sim-reconstruct";
+const std::string kReconstruct = kTools + "/sim/yawscan-sim-reconstruct";
 
 TEST(ReconstructCommand, ReconstructsTheBoxRoomByItselfAndScoresIt) {
   namespace fs = std::filesystem;

@@ -282,7 +282,7 @@ TEST(ServoHilCli, DriveCommandsReachTheAmplifierThroughTheControlSocket) {
   ASSERT_TRUE(control) << control.error().message;
   (*control)->start();
   ASSERT_TRUE(wait_until([&] { return link.status()["state"] == "connected"; }));
-  const std::string ctl = std::string(YAWSCAN_BINARY_DIR) + "/tools/yawscanctl drive ";
+  const std::string ctl = std::string(YAWSCAN_TOOLS_DIR) + "/yawscanctl drive ";
   const std::string opt = " --socket " + socket;
 
   auto r = test::run_command(ctl + "speed -30" + opt);

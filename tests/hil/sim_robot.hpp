@@ -18,7 +18,7 @@
 
 namespace yawscan::test {
 
-inline const std::string kSim = kBin + "/tools/sim/yawscan-sim";
+inline const std::string kSim = kTools + "/sim/yawscan-sim";
 
 // The first line of a file as a JSON object, or null while it is not complete.
 inline nlohmann::json first_json_line(const std::string& path) {
