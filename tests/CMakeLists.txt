@@ -18,14 +18,6 @@ function(yawscan_test_definitions target)
     YAWSCAN_TOOLS_DIR="${yawscan_tools_tree}/tools")
 endfunction()
 
-# GoogleTest and GoogleMock parsed once per build tree, not once per test binary: every test reuses
-# this target's precompiled header.
-add_library(yawscan_test_pch OBJECT pch_anchor.cpp)
-target_link_libraries(yawscan_test_pch PRIVATE GTest::gtest GTest::gmock)
-yawscan_test_definitions(yawscan_test_pch)
-yawscan_target_options(yawscan_test_pch)
-target_precompile_headers(yawscan_test_pch PRIVATE <gtest/gtest.h> <gmock/gmock.h>)
-
 # A HIL test's dependency on programs it only drives: built here unless YAWSCAN_TOOLS_DIR names
 # another tree (which the caller builds first).
 function(yawscan_test_tools target)
@@ -61,6 +53,15 @@ endif()
 if(NOT YAWSCAN_BUILD_TESTS)
   return()
 endif()
+
+# GoogleTest and GoogleMock parsed once per build tree, not once per test binary: every test reuses
+# this target's precompiled header.
+add_library(yawscan_test_pch OBJECT pch_anchor.cpp)
+target_link_libraries(yawscan_test_pch PRIVATE GTest::gtest GTest::gmock)
+yawscan_test_definitions(yawscan_test_pch)
+yawscan_target_options(yawscan_test_pch)
+target_precompile_headers(yawscan_test_pch PRIVATE <gtest/gtest.h> <gmock/gmock.h>)
+
 add_subdirectory(unit)
 if(NOT YAWSCAN_CORE_ONLY)
   add_subdirectory(hil)
