@@ -40,7 +40,7 @@ function(yawscan_test name)
   endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS ${ARG_LABEL} ${lock})
-  # One target per label builds just those tests (the TSan stage builds pipeline and hil only).
+  # One target per label builds just those tests (the sanitizer stages build pipeline and hil only).
   if(NOT TARGET yawscan_tests_${ARG_LABEL})
     add_custom_target(yawscan_tests_${ARG_LABEL})
   endif()

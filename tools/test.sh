@@ -3,12 +3,12 @@
 #   release  build with -Werror, every test (unit, pipeline, HIL, service-file checks)
 #   kernel   tests/kernel (SocketCAN, libgpiod) in a qemu VM on Debian's kernel (tests/kernel/run.sh)
 #   asan     clang ASan+UBSan build of the daemon, the pipeline and the HIL tests, which it runs
-#   tsan     TSan build, the same tests
 #   fuzz     the libFuzzer targets in the asan tree, each run for YAWSCAN_FUZZ_SECONDS (default 10)
-# The sanitizer stages drive their daemon with release's yawscanctl and simulators (built first if
-# missing): what runs sanitized is the daemon and what the test processes link.
+#   tsan     TSan build, the pipeline and the HIL tests
 #   aarch64  cross build of yawscan_core and its tests, run under qemu-user
 # and ends with one line "tests: N passed, M failed". Stages: YAWSCAN_STAGES="release asan".
+# The sanitizer stages drive their daemon with release's yawscanctl and simulators (brought up to
+# date first): what runs sanitized is the daemon and what the test processes link.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 export YAWSCAN_WERROR=1
@@ -66,15 +66,17 @@ run_kernel_hil() {
   [ "$rc" -ne 0 ] || rm -f build-kernel.log
 }
 
+# build PRESET NAME [cmake --build arguments]: its log, build-NAME.log, is kept only on failure
+# (two stages building in one tree keep theirs apart).
 build() {
-  local preset=$1; shift
-  if cmake --preset "$preset" > "build-$preset.log" 2>&1 &&
-     cmake --build --preset "$preset" -j "$jobs" "$@" >> "build-$preset.log" 2>&1; then
-    rm -f "build-$preset.log"
+  local preset=$1 log="build-$2.log"; shift 2
+  if cmake --preset "$preset" > "$log" 2>&1 &&
+     cmake --build --preset "$preset" -j "$jobs" "$@" >> "$log" 2>&1; then
+    rm -f "$log"
     return 0
   fi
-  tail -60 "build-$preset.log"
-  failed=$((failed + 1)); failures+=("$preset: build failed (build-$preset.log)")
+  tail -60 "$log"
+  failed=$((failed + 1)); failures+=("$preset: build failed ($log)")
   return 1
 }
 
@@ -91,33 +93,37 @@ for stage in $stages; do
       ;;
     release)
       note "release: build everything and run every test"
-      build release && run_ctest release
+      build release release && run_ctest release
       ;;
     kernel)
       note "kernel: SocketCAN and libgpiod backends in a qemu VM on Debian's kernel"
-      if [ -x build/release/tests/kernel/kernel_hil_tests ] || build release --target kernel_hil_tests; then
+      if [ -x build/release/tests/kernel/kernel_hil_tests ] || build release kernel-tests --target kernel_hil_tests; then
         run_kernel_hil
       fi
       ;;
     asan)
       note "asan: build and run the pipeline and HIL tests (clang, ASan+UBSan)"
-      build release --target $tools && build asan --target yawscan_tests_pipeline yawscan_tests_hil &&
+      # shellcheck disable=SC2086  # one word per tool
+      build release tools --target $tools &&
+        build asan asan --target yawscan_tests_pipeline yawscan_tests_hil &&
         run_ctest asan -L "pipeline|hil"
       ;;
     tsan)
       note "tsan: build and run the pipeline and HIL tests"
-      build release --target $tools && build tsan --target yawscan_tests_pipeline yawscan_tests_hil &&
+      # shellcheck disable=SC2086  # one word per tool
+      build release tools --target $tools &&
+        build tsan tsan --target yawscan_tests_pipeline yawscan_tests_hil &&
         CTEST_JOBS=$jobs run_ctest tsan -L "pipeline|hil"  # TSan is slow: no more than the cores
       ;;
     fuzz)
       note "fuzz: libFuzzer targets (in the asan tree)"
       # shellcheck disable=SC2046  # one word per target
-      build asan --target $(tests/fuzz/run.sh --list) \
+      build asan fuzz --target $(tests/fuzz/run.sh --list) \
         && check "fuzz" tests/fuzz/run.sh build/asan "${YAWSCAN_FUZZ_SECONDS:-10}"
       ;;
     aarch64)
       note "aarch64: cross build of yawscan_core and its tests, run under qemu-aarch64"
-      build aarch64 && check "aarch64 binaries" bash -c 'file build/aarch64/tests/unit/core_unit_tests | grep -q "ARM aarch64"' \
+      build aarch64 aarch64 && check "aarch64 binaries" bash -c 'file build/aarch64/tests/unit/core_unit_tests | grep -q "ARM aarch64"' \
         && run_ctest aarch64
       ;;
     *) echo "unknown stage $stage"; failed=$((failed + 1)); failures+=("unknown stage $stage") ;;
