@@ -206,8 +206,12 @@ TEST_F(StreamServerTest, ASlowClientLosesItsOldestBlocksAndIsToldTheOthersLoseNo
   std::atomic<std::size_t> fast_blocks{0};
   std::thread reader([&] { fast_got = read_blocks(*fast, kLines, &fast_blocks); });
   for (std::uint32_t line = 0; line < kLines; line += 10) {
-    push_lines(line, 10);  // the fast client keeps up: it is never 8 lines behind
-    ASSERT_TRUE(eventually([&] { return fast_blocks.load() + 8 >= line + 10; }));
+    // The fast client keeps up: each ten lines go out once it is within two lines of the last
+    // ten, so that at most 12 blocks wait for it, fewer than its queue holds however the machine
+    // schedules its reader (8 behind plus ten more could overflow the 16 of the queue and the
+    // 4 KiB socket: the test lost a block that way on a loaded machine).
+    push_lines(line, 10);
+    ASSERT_TRUE(eventually([&] { return fast_blocks.load() + 2 >= line + 10; }));
   }
   reader.join();
   EXPECT_EQ(fast_got.blocks, kLines);
