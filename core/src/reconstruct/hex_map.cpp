@@ -75,7 +75,18 @@ HexMapAccumulator::HexMapAccumulator(const Eigen::Vector2d& centre, const HexMap
   const std::size_t voxels = std::size_t(size_) * std::size_t(size_) * std::size_t(layers_);
   evidence_.assign(voxels, 0.0f);
   count_.assign(voxels, 0);
+  offset_x_.assign(voxels, 0.0f);
+  offset_y_.assign(voxels, 0.0f);
   crossed_.assign(voxels, 0);
+}
+
+HexMapAccumulator HexMapAccumulator::covering(const Eigen::Vector2d& min,
+                                              const Eigen::Vector2d& max, HexMapConfig config) {
+  const double half = std::ceil(0.5 * (max - min).maxCoeff() / config.cell_m);
+  config.radius_m = half * config.cell_m;
+  HexMapAccumulator acc(min + Eigen::Vector2d::Constant((half + 0.5) * config.cell_m), config);
+  acc.origin_ = min;  // exactly, whatever the rounding above
+  return acc;
 }
 
 void HexMapAccumulator::add(const registration::PointsView& points,
@@ -110,7 +121,11 @@ void HexMapAccumulator::add(const registration::PointsView& points,
       const double r2 = std::max((c - scanner).squaredNorm(), config_.cell_m * config_.cell_m);
       evidence_[voxel(v)] += float(1.0 / std::max(1.0, face / r2 * per_sr));
       std::uint16_t& n = count_[voxel(v)];
-      n = std::uint16_t(std::min<int>(n + 1, 65535));
+      if (n < 65535) {
+        ++n;
+        offset_x_[voxel(v)] += float(g.x() - v.x());
+        offset_y_[voxel(v)] += float(g.y() - v.y());
+      }
     }
     traverse(s, g, [&](const Eigen::Vector3i& w) {
       if (inside(w)) crossed_[voxel(w)] = 1;
@@ -176,18 +191,32 @@ HexMap HexMapAccumulator::map(const Eigen::Vector3d& scanner) const {
     }
     sight[c] = m.at(eye, int(c)) == VoxelState::kOccupied;
   }
+  // Blocked: cells whose centre lies within the robot's radius of an occupied cell's surface,
+  // the mean position of the points in its occupied body layers (not the cell's centre: a wall
+  // lying on a cell edge dithers between the cells either side, and growing from their centres
+  // would narrow a door by up to a cell each side).
   m.blocked.assign(cells, 0);
-  const int grow = int(std::ceil(config.robot_radius_m / config.cell_m - 1e-9));
+  const double r2 = config.robot_radius_m * config.robot_radius_m;
+  const int grow = int(std::ceil(config.robot_radius_m / config.cell_m)) + 1;
   for (int y = 0; y < m.size; ++y)
     for (int x = 0; x < m.size; ++x) {
-      if (!occupied[std::size_t(y * m.size + x)]) continue;
-      for (int dy = -grow; dy <= grow; ++dy)
-        for (int dx = -grow; dx <= grow; ++dx) {
-          const int gx = x + dx, gy = y + dy;
-          if (gx < 0 || gy < 0 || gx >= m.size || gy >= m.size || dx * dx + dy * dy > grow * grow)
-            continue;
-          m.blocked[std::size_t(gy * m.size + gx)] = 1;
-        }
+      const std::size_t c = std::size_t(y * m.size + x);
+      if (!occupied[c]) continue;
+      double n = 0.0, ox = 0.0, oy = 0.0;
+      for (int layer = 0; layer < body; ++layer) {
+        const std::size_t k = std::size_t(layer) * cells + c;
+        if (m.state[k] != VoxelState::kOccupied) continue;
+        n += count_[k];
+        ox += double(offset_x_[k]);
+        oy += double(offset_y_[k]);
+      }
+      const Eigen::Vector2d surface(x + ox / n, y + oy / n);  // in cells; n >= 1 when occupied
+      for (int gy = std::max(0, y - grow); gy <= std::min(m.size - 1, y + grow); ++gy)
+        for (int gx = std::max(0, x - grow); gx <= std::min(m.size - 1, x + grow); ++gx)
+          if ((Eigen::Vector2d(gx + 0.5, gy + 0.5) - surface).squaredNorm() * config.cell_m *
+                  config.cell_m <=
+              r2)
+            m.blocked[std::size_t(gy * m.size + gx)] = 1;
     }
 
   // Motion: flood fill from the scanner's cell through free cells.

@@ -154,5 +154,50 @@ TEST(HexMapAccumulator, ASecondScanRevealsTheSpaceBehindTheBox) {
   }
 }
 
+// A 0.9 m door whose frame lies exactly on cell edges (x = 0 and 0.9 in a map centred at
+// x = 0.45), its faces' points dithering 4 mm either side: the robot (radius 0.3 m) may stand
+// wherever its centre is 0.3 m from the frame, so the three cells whose centres are 0.35..0.55
+// stay free and it passes into the room beyond; the cells 0.25 m from the frame are blocked.
+// Growing from the occupied cells' centres instead would leave one cell of the door free.
+TEST(HexMap, ADoorOnCellEdgesKeepsItsWidthForTheRobot) {
+  std::vector<float> x, y, z;
+  auto add = [&](double px, double py, double pz) {
+    x.push_back(float(px));
+    y.push_back(float(py));
+    z.push_back(float(pz));
+  };
+  const Eigen::Vector3d scanner(0.45, 3.0, 0.8);
+  int k = 0;
+  for (double pz = 0.12; pz < 2.0; pz += 0.05) {
+    for (double px = -3.0; px < 4.0; px += 0.02)  // the wall's face at y = 4, the door's gap out
+      if (px <= 0.0 || px >= 0.9) add(px, 4.0 + ((k++ % 2) ? 0.004 : -0.004), pz);
+    for (double py = 4.0; py < 4.2; py += 0.01) {  // the frame's faces
+      const double d = (k++ % 2) ? 0.004 : -0.004;
+      add(0.0 + d, py, pz);
+      add(0.9 + d, py, pz);
+    }
+    for (double px = 0.05; px < 0.85; px += 0.02)  // the far wall through the door
+      add(scanner.x() + (px - scanner.x()) * 5.0, 8.0, pz);
+  }
+  // The floor (below the first layer): its beams cross the low layers.
+  for (double py = 0.5; py < 7.9; py += 0.05)
+    for (double px = -2.9; px < 3.9; px += 0.05) {
+      const double at_door = scanner.x() + (px - scanner.x()) * (1.0 / (py - scanner.y()));
+      if (py < 3.95 || (at_door > 0.05 && at_door < 0.85)) add(px, py, 0.0);
+    }
+  const registration::PointsView points{x.data(), y.data(), z.data(), nullptr,
+                                        nullptr,  nullptr,  x.size()};
+  const HexMap m = build_hex_map(points, scanner, room_config());
+  ASSERT_NEAR(m.origin.x() + 116 * m.cell_m, 0.0, 1e-9);  // the frame on a cell edge
+  for (const double py : {4.05, 4.15}) {
+    for (const double px : {0.35, 0.45, 0.55})
+      EXPECT_FALSE(m.blocked[std::size_t(m.cell_of(px, py))]) << px << ", " << py;
+    for (const double px : {0.25, 0.65})
+      EXPECT_TRUE(m.blocked[std::size_t(m.cell_of(px, py))]) << px << ", " << py;
+  }
+  EXPECT_EQ(m.motion[std::size_t(m.cell_of(0.45, 5.0))], Motion::kMovable);
+  EXPECT_EQ(m.motion[std::size_t(m.cell_of(0.45, 3.5))], Motion::kMovable);
+}
+
 }  // namespace
 }  // namespace yawscan::core::reconstruct

@@ -10,12 +10,12 @@
 // Per cell, over its layers: conflicted when the layers' states differ (partially occluded
 // space: a table over unknown floor); the motion parameter m (§4.1), over the layers the robot's
 // body passes through (below robot_height_m): flood fill from the scanner's cell through cells
-// without an occupied body layer (occupied cells grown by the robot's radius) — movable (1) where
-// every body layer is empty, possibly movable (0.5) where they are all unknown or the cell is
-// conflicted without an occupied one (reached but not entered further), immovable (0) where not
-// reached; HAC and CAC by virtual lines radiated from the cell until they meet a cell occupied in
-// the scanner's layer, counting the unknown voxels and the conflicted cells they pass; the
-// scanning coverage S = m·(hac + β·cac) (eq. 2). Pure; one verb.
+// without an occupied body layer (the occupied cells' surfaces grown by the robot's radius) —
+// movable (1) where every body layer is empty, possibly movable (0.5) where they are all unknown or
+// the cell is conflicted without an occupied one (reached but not entered further), immovable (0)
+// where not reached; HAC and CAC by virtual lines radiated from the cell until they meet a cell
+// occupied in the scanner's layer, counting the unknown voxels and the conflicted cells they pass;
+// the scanning coverage S = m·(hac + β·cac) (eq. 2). Pure; one verb.
 #pragma once
 
 #include <cstdint>
@@ -81,6 +81,10 @@ struct HexMap {
 class HexMapAccumulator {
  public:
   HexMapAccumulator(const Eigen::Vector2d& centre, const HexMapConfig& config);
+  // A map whose cell (0, 0) has its lower corner at `min` (radius_m chosen to cover `max`), so
+  // that its cells are those of a grid with the same origin and cell size.
+  static HexMapAccumulator covering(const Eigen::Vector2d& min, const Eigen::Vector2d& max,
+                                    HexMapConfig config);
   void add(const registration::PointsView& points, const Eigen::Vector3d& scanner);
   HexMap map(const Eigen::Vector3d& scanner) const;
   std::size_t scans() const { return scans_; }
@@ -93,6 +97,7 @@ class HexMapAccumulator {
   double z0_ = 0.0;
   std::vector<float> evidence_;
   std::vector<std::uint16_t> count_;
+  std::vector<float> offset_x_, offset_y_;  // sums of the points' offsets in their cells (cells)
   std::vector<std::uint8_t> crossed_;
   std::size_t scans_ = 0;
 };
