@@ -13,7 +13,8 @@ MotionGrid::MotionGrid(const Eigen::Vector2d& min, const Eigen::Vector2d& max, d
       cell_m_(cell_m),
       width_(std::max(1, int(std::ceil((max.x() - min.x()) / cell_m)))),
       height_(std::max(1, int(std::ceil((max.y() - min.y()) / cell_m)))),
-      cells_(std::size_t(width_) * std::size_t(height_), GridCell::kUnseen) {}
+      cells_(std::size_t(width_) * std::size_t(height_), GridCell::kUnseen),
+      driven_(cells_.size(), 0) {}
 
 int MotionGrid::cell_of(const Eigen::Vector2d& p) const {
   const double fx = std::floor((p.x() - origin_.x()) / cell_m_),
@@ -36,6 +37,7 @@ void MotionGrid::merge(const HexMap& map) {
     if (h < 0) continue;
     const std::size_t j = std::size_t(h);
     GridCell& g = cells_[k];
+    if (driven_[k]) continue;
     if (map.blocked[j]) {
       g = GridCell::kBlocked;
     } else if (g == GridCell::kBlocked) {
@@ -57,7 +59,29 @@ void MotionGrid::mark_free(const Eigen::Vector2d& p, double radius_m) {
       const int x = c % width_ + dx, y = c / width_ + dy;
       if (x < 0 || y < 0 || x >= width_ || y >= height_ || dx * dx + dy * dy > r * r) continue;
       cells_[std::size_t(y * width_ + x)] = GridCell::kFree;
+      driven_[std::size_t(y * width_ + x)] = 1;
     }
+}
+
+void MotionGrid::mark_track(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  auto mark = [&](int c) {
+    cells_[std::size_t(c)] = GridCell::kFree;
+    driven_[std::size_t(c)] = 1;
+  };
+  const int steps = std::max(1, int(std::ceil((b - a).norm() / (0.25 * cell_m_))));
+  int last = -1;
+  for (int i = 0; i <= steps; ++i) {
+    const int c = cell_of(a + (b - a) * (double(i) / steps));
+    if (c < 0) {
+      last = -1;
+      continue;
+    }
+    // A diagonal step between samples: the cell beside it too, so that the track stays 4-connected.
+    if (last >= 0 && c % width_ != last % width_ && c / width_ != last / width_)
+      mark((c / width_) * width_ + last % width_);
+    mark(c);
+    last = c;
+  }
 }
 
 bool MotionGrid::line_free(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {

@@ -76,11 +76,7 @@ Cloud transformed(const Cloud& cloud, const Eigen::Isometry3d& t) {
 Reconstruction::Reconstruction(ReconstructionConfig config)
     : config_(std::move(config)),
       topology_(config_.planner),
-      grid_(config_.grid_min, config_.grid_max, config_.hex_map.cell_m) {
-  // The hexahedral map covers the mobility grid.
-  config_.hex_map.radius_m =
-      0.5 * (config_.grid_max - config_.grid_min).maxCoeff() + config_.hex_map.cell_m;
-}
+      grid_(config_.grid_min, config_.grid_max, config_.hex_map.cell_m) {}
 
 ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   ReconstructionStep step;
@@ -131,12 +127,19 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   if (!accumulator_) {
     HexMapConfig hex = config_.hex_map;
     hex.floor_z_m = pose.translation().z();
-    accumulator_.emplace(0.5 * (config_.grid_min + config_.grid_max), hex);
+    // The hexahedral map's cells are the mobility grid's: merging reads each at its middle.
+    accumulator_.emplace(HexMapAccumulator::covering(config_.grid_min, config_.grid_max, hex));
   }
   accumulator_->add(registration::world_points(model_.back()), scanner);
   hex_ = accumulator_->map(scanner);
   grid_.merge(hex_);
   const Eigen::Vector2d here = pose.translation().head<2>();
+  // Where the robot drove and stands is free, whatever the scans say now (a table's top unseen
+  // from afar, seen from beneath it): the way back out stays open.
+  for (std::size_t i = 0; i + 1 < driving_.size(); ++i)
+    grid_.mark_track(driving_[i], driving_[i + 1]);
+  if (!driving_.empty()) grid_.mark_track(driving_.back(), here);
+  driving_.clear();
   grid_.mark_free(here, config_.hex_map.robot_radius_m);
   visited_.push_back(here);
   topology_.add_scan(hex_);
@@ -163,6 +166,7 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
     if (auto p = grid_.path(here, plan.target, config_.path)) {
       step.plan = plan;
       step.path = std::move(*p);
+      driving_ = step.path;
       step.stop_reason = StopReason::kNone;
       return step;
     }

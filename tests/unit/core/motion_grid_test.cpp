@@ -1,7 +1,7 @@
 // The mobility grid (core/reconstruct/motion_grid.hpp): hexahedral maps merged (blocked wins,
 // movable over possibly movable over unseen), A* around a wall through its gap with straightened
 // waypoints on free cells, no path into an enclosed space, a blocked goal reached within the
-// tolerance, and the nearest frontier by path length.
+// tolerance, the nearest frontier by path length, and the robot's own track kept free.
 #include "yawscan/core/reconstruct/motion_grid.hpp"
 
 #include <gtest/gtest.h>
@@ -93,6 +93,32 @@ TEST(MotionGrid, FindsTheNearestFrontierByPathLength) {
   const auto g2 = g.nearest_frontier({2.0, 2.0}, {*f});
   ASSERT_TRUE(g2);
   EXPECT_GT((*g2 - *f).norm(), FrontierConfig{}.repeat_radius_m - 1e-9);
+}
+
+// The robot drove under a table that its earlier scans saw only edge-on: a later map finds the
+// whole neighbourhood blocked. Its track and footprint stay free, so the way out stays open, and
+// the track is 4-connected (A* does not cut corners) even where it runs diagonally.
+TEST(MotionGrid, TheDrivenTrackStaysFreeWhateverLaterMapsSay) {
+  MotionGrid g({0, 0}, {10, 10}, 0.1);
+  g.merge(walled_map());
+  const Eigen::Vector2d outside(2.0, 2.0), under(3.33, 3.17);
+  g.mark_track(outside, under);
+  g.mark_free(under, 0.3);
+  HexMap table = walled_map();
+  for (std::size_t c = 0; c < table.blocked.size(); ++c)
+    if ((table.centre(int(c)) - under).norm() < 1.5) table.blocked[c] = 1;
+  g.merge(table);
+  const int beside = g.cell_of({3.33, 2.5});
+  EXPECT_EQ(g.at(beside % g.width(), beside / g.width()), GridCell::kBlocked);
+  const auto out = g.path(under, {1.0, 1.0});
+  ASSERT_TRUE(out);
+  EXPECT_LE((out->back() - Eigen::Vector2d(1.0, 1.0)).norm(), PathConfig{}.goal_tolerance_m);
+  // Without the track, the same map leaves no way out.
+  MotionGrid h({0, 0}, {10, 10}, 0.1);
+  h.merge(walled_map());
+  h.mark_free(under, 0.3);
+  h.merge(table);
+  EXPECT_FALSE(h.path(under, {1.0, 1.0}));
 }
 
 }  // namespace

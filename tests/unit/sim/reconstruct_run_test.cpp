@@ -78,5 +78,32 @@ TEST(ReconstructRun, TheFrontierBaselineRunsBehindTheSameLoop) {
   expect_inside_and_registered(r);
 }
 
+// The hexahedral map and the mobility grid share their cells: the grid reads each hex cell at
+// its middle, never at an edge where rounding picks either neighbour.
+TEST(ReconstructRun, TheHexMapsCellsAreTheGridsCells) {
+  auto w = world::load_named_world("box");
+  ASSERT_TRUE(w) << w.error().message;
+  const world::RayCaster caster(*w);
+  core::reconstruct::ReconstructionConfig config;
+  config.grid_min = {-2.03, -1.97};
+  config.grid_max = {6, 5};
+  config.max_scans = 1;
+  core::reconstruct::Reconstruction loop(config);
+  ReconstructRunConfig run;
+  run.scan.mount = default_mount();
+  const ReconstructRun r = run_reconstruction(caster, loop, run);
+  ASSERT_EQ(r.scans.size(), 1u);
+  const core::reconstruct::HexMap& hex = loop.last_hex_map();
+  const core::reconstruct::MotionGrid& grid = loop.grid();
+  ASSERT_EQ(hex.cell_m, grid.cell_m());
+  const Eigen::Vector2d shift = (hex.origin - grid.origin()) / grid.cell_m();
+  EXPECT_NEAR(shift.x(), std::round(shift.x()), 1e-9);
+  EXPECT_NEAR(shift.y(), std::round(shift.y()), 1e-9);
+  // It covers the grid.
+  EXPECT_GE(hex.cell_of(grid.centre(0).x(), grid.centre(0).y()), 0);
+  const int last = grid.width() * grid.height() - 1;
+  EXPECT_GE(hex.cell_of(grid.centre(last).x(), grid.centre(last).y()), 0);
+}
+
 }  // namespace
 }  // namespace yawscan::sim

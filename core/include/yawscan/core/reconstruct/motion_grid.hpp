@@ -1,6 +1,7 @@
 // The mobility module's map (paper 000 §2, §6.2): the hexahedral maps of every registered scan
 // merged into one world-fixed 2D grid — blocked where any scan had an occupied cell within the
-// robot's radius, free where any scan found the cell movable and none blocked it, unsure where a
+// robot's radius, free where any scan found the cell movable and none blocked it, or where the
+// robot stood or drove, unsure where a
 // scan only reached it (possibly movable), unseen otherwise. On it: a shortest path (A*, 8
 // neighbours, no corner cutting, a cost for passing close to blocked cells) on free cells to a
 // goal, and the nearest frontier (a free cell beside unseen space; Yamauchi's baseline for the
@@ -36,8 +37,10 @@ class MotionGrid {
   MotionGrid(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double cell_m);
 
   void merge(const HexMap& map);
-  // The robot stood here (its footprint is free, whatever the scans say).
+  // The robot stood here (its footprint is free, whatever the scans say, now and later).
   void mark_free(const Eigen::Vector2d& p, double radius_m);
+  // The robot's centre drove from a to b: the cells it crossed (4-connected) are free for good.
+  void mark_track(const Eigen::Vector2d& a, const Eigen::Vector2d& b);
 
   // Waypoints from `from` to `to` (both included; straightened where the line between two
   // waypoints stays on free cells), or none when no path exists. The path ends at the goal or at
@@ -69,6 +72,7 @@ class MotionGrid {
   double cell_m_;
   int width_, height_;
   std::vector<GridCell> cells_;
+  std::vector<std::uint8_t> driven_;  // marked free by the robot's presence: merges keep them
 };
 
 }  // namespace yawscan::core::reconstruct

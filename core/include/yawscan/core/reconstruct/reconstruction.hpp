@@ -27,10 +27,15 @@ namespace yawscan::core::reconstruct {
 enum class Strategy : std::uint8_t { kPaper, kFrontier };
 
 // The modified ICP as the loop runs it: scans metres apart slide along corridors slowly, so more
-// iterations than for consecutive scans while driving.
+// iterations than for consecutive scans while driving; and they see a surface from directions
+// tens of degrees apart, so its echo (reflectivity x cos incidence) differs by more than the
+// pairwise gate allows: at 0.15 the gate keeps only the pairs seen at like angles, a one-sided
+// subset that turns the fit (the `box` loop: 0.25 deg against 0.03 deg at 0.5). 0.5 still
+// tells a retro-reflector from a wall.
 inline registration::PairConfig loop_registration() {
   registration::PairConfig c;
   c.icp.max_iterations = 150;
+  c.icp.intensity_epsilon = 0.5;
   return c;
 }
 
@@ -111,6 +116,7 @@ class Reconstruction {
   std::vector<Cloud> model_;
   std::vector<Eigen::Isometry3d> poses_, odometry_;
   std::vector<Eigen::Vector2d> visited_;
+  std::vector<Eigen::Vector2d> driving_;  // the path planned at the last step, driven since
 };
 
 // The cloud moved rigidly by `t` (world points, origin and track; sensor points unchanged).
