@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
   app.add_flag("--perfect-localisation", perfect,
                "an exact odometry and no registration: the planner measured alone");
   app.add_flag("--no-intensity", no_intensity, "registration without the intensity gate");
+  double intensity_epsilon = core::reconstruct::loop_registration().icp.intensity_epsilon;
+  app.add_option("--intensity-epsilon", intensity_epsilon,
+                 "the intensity gate |I_model - I_reading| (0..1)")
+      ->capture_default_str();
   app.add_option("--model-scans", loop.model_scans, "scans registered against")
       ->capture_default_str();
   app.add_option("--max-iterations", loop.registration.icp.max_iterations)->capture_default_str();
@@ -67,6 +71,7 @@ int main(int argc, char** argv) {
     loop.grid_max = bounds.max() + Eigen::Vector2d::Constant(2.0);
   }
   loop.registration.use_intensity = !no_intensity;
+  loop.registration.icp.intensity_epsilon = intensity_epsilon;
   if (perfect) {
     loop.register_scans = false;
     run_config.odometry_scale_error = run_config.odometry_yaw_error_rad_m = 0.0;
