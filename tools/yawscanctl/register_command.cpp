@@ -131,7 +131,8 @@ int run_register(const RegisterArgs& a) {
   report["rejected"] = {{"intensity", r.icp.rejected_intensity},
                         {"region", r.icp.rejected_region},
                         {"size", r.icp.rejected_size},
-                        {"direction", r.icp.rejected_direction}};
+                        {"direction", r.icp.rejected_direction},
+                        {"side", r.icp.rejected_side}};
   report["intensity_used"] = r.intensity_used;
   if (a.json) {
     std::printf("%s\n", report.dump(2).c_str());

@@ -36,6 +36,9 @@ Cloud nearest_scans(const std::vector<Cloud>& model, const Eigen::Vector3d& p, i
       lines = std::max(lines, c.line[j] + 1);
       out.push(q);
     }
+    // The track, line for line, so that each point keeps its own scan's scanner position.
+    for (std::uint32_t l = 0; l <= lines; ++l)
+      out.push_track(l < c.track.size() ? c.track[l] : c.origin);
     line_offset += lines + 1;  // a gap: the last line of one scan is no neighbour of the next
   }
   return out;

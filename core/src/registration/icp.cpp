@@ -85,8 +85,10 @@ Icp& Icp::operator=(Icp&&) noexcept = default;
 
 std::size_t Icp::model_size() const { return model_.size(); }
 
-void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> selection) {
+void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> selection,
+                    std::span<const Eigen::Vector3f> views) {
   tree_.reset();
+  model_facing_.clear();
   model_.clear();
   model_intensity_.clear();
   model_source_.clear();
@@ -107,6 +109,18 @@ void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> sele
   if (!config_.project_to_surface || config_.mode == IcpMode::kPlain) return;
   model_normal_.assign(model_.size(), Eigen::Vector3f::Zero());
   if (!model.organised() || !grid_normals(model)) tree_normals();
+  if (!config_.same_side || views.size() != model.size) return;
+  // Each normal turned to the scanner that saw the point; unoriented where it stood nearly in the
+  // surface's plane.
+  model_facing_.assign(model_.size(), 0);
+  for (std::size_t k = 0; k < model_.size(); ++k) {
+    Eigen::Vector3f& nrm = model_normal_[k];
+    const Eigen::Vector3f to_scanner = views[model_source_[k]] - model_[k];
+    const float c = nrm.dot(to_scanner), len = to_scanner.norm();
+    if (nrm.isZero() || !(std::abs(c) > float(config_.same_side_cos) * len)) continue;
+    if (c < 0.0f) nrm = -nrm;
+    model_facing_[k] = 1;
+  }
 }
 
 // The PCA normal of `pts` (n >= 3), or zero where the plane is not determined: thin across
@@ -191,11 +205,13 @@ bool Icp::grid_normals(const PointsView& model) {
 
 IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> selection,
                      const Eigen::Isometry3d& guess, const OdometryBounds& bounds,
-                     const Eigen::Vector3d& pivot) {
+                     const Eigen::Vector3d& pivot, std::span<const Eigen::Vector3f> views) {
   IcpResult result;
   result.transform = guess;
   if (!tree_) return result;
   const bool modified = config_.mode == IcpMode::kModified;
+  const bool gate_side = modified && !model_facing_.empty() && views.size() == reading.size;
+  const float side_cos = float(config_.same_side_cos);
   const bool gate_intensity = modified && config_.intensity_epsilon >= 0.0 &&
                               reading.has_intensity() && !model_intensity_.empty();
   const std::size_t n = selection.empty() ? reading.size : selection.size();
@@ -237,7 +253,7 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
   for (int it = 0; it < config_.max_iterations; ++it) {
     result.iterations = it + 1;
     result.rejected_intensity = result.rejected_region = result.rejected_direction =
-        result.rejected_size = 0;
+        result.rejected_size = result.rejected_side = 0;
     const Eigen::Isometry3f tf = t.cast<float>();
     const float gate_sq = float(gate_m * gate_m);
     CorrespondenceSums sums;
@@ -276,6 +292,13 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
         if (mahalanobis_sq(p.info, e0) > float(config_.direction_gate)) {
           ++result.rejected_direction;
           continue;
+        }
+        if (gate_side && model_facing_[j]) {
+          const Eigen::Vector3f to_scanner = tf * views[i] - m;
+          if (model_normal_[j].dot(to_scanner) < -side_cos * to_scanner.norm()) {
+            ++result.rejected_side;
+            continue;
+          }
         }
       }
       if (!model_normal_.empty() && !model_normal_[j].isZero()) {

@@ -10,6 +10,18 @@ bool has_intensities(const Cloud& cloud) {
                      [](float i) { return i != 0.0f; });
 }
 
+std::vector<Eigen::Vector3f> scanner_positions(const Cloud& cloud) {
+  const Eigen::Isometry3d& drive = cloud.mount.drive_in_base;
+  const Eigen::Vector3f fixed = (cloud.origin.isometry() * drive).translation().cast<float>();
+  std::vector<Eigen::Vector3f> per_line(cloud.track.size());
+  for (std::size_t l = 0; l < per_line.size(); ++l)
+    per_line[l] = (cloud.track[l].isometry() * drive).translation().cast<float>();
+  std::vector<Eigen::Vector3f> out(cloud.size(), fixed);
+  for (std::size_t i = 0; i < out.size() && i < cloud.line.size(); ++i)
+    if (cloud.line[i] < per_line.size()) out[i] = per_line[cloud.line[i]];
+  return out;
+}
+
 PairResult register_pair(const Cloud& reference, const Cloud& reading, const PairConfig& config,
                          const std::optional<Eigen::Isometry3d>& guess) {
   const Eigen::Isometry3d ref_origin = reference.origin.isometry();
@@ -42,9 +54,14 @@ PairResult register_pair(const Cloud& reference, const Cloud& reading, const Pai
       for (std::size_t i = 0; i < model.size(); ++i) model[i] = std::uint32_t(i);
       thin_by_voxel(ref_points, float(config.model_voxel_m), model);
     }
-    icp.set_model(ref_points, model);
-    out.icp =
-        icp.align(read_points, selected, world_guess, config.bounds, read_origin.translation());
+    std::vector<Eigen::Vector3f> ref_views, read_views;
+    if (config.icp.same_side) {
+      ref_views = scanner_positions(reference);
+      read_views = scanner_positions(reading);
+    }
+    icp.set_model(ref_points, model, ref_views);
+    out.icp = icp.align(read_points, selected, world_guess, config.bounds,
+                        read_origin.translation(), read_views);
   }
   out.reading_pose = out.icp.transform * read_origin;
   if (config.frame == PairFrame::kLocal)

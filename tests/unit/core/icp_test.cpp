@@ -142,6 +142,51 @@ TEST(Icp, TheOdometryGatesShutOutAPersonTheModelDoesNotHave) {
   EXPECT_LE(r.correspondences, base.correspondences + 100u);
 }
 
+// A 12 cm thick wall between two rooms: the model's scanner saw its west face, the reading's its
+// east face; both saw the wall running north of them and the floor. The two faces pair up and
+// pull the reading 12 cm west unless the gate knows which side each scanner stood on; with the
+// scanners' positions it rejects those pairs and the fit stays where the shared surfaces hold it.
+TEST(Icp, TheSameSideGateKeepsAWallsTwoFacesApart) {
+  auto scene = [](double face_x, bool west) {
+    Cloud c;
+    auto add = [&](double x, double y, double z) {
+      CloudPoint q;
+      q.world = Eigen::Vector3f(float(x), float(y), float(z));
+      q.intensity = 0.3f;
+      c.push(q);
+    };
+    for (double a = -1.5; a <= 1.5; a += 0.04)
+      for (double z = 0.05; z <= 2.0; z += 0.04) add(face_x, a, z);  // the slab's face
+    for (double x = -3.0; x <= 3.0; x += 0.04)
+      for (double z = 0.05; z <= 2.0; z += 0.04) add(x, 2.0, z);  // the wall to the north
+    for (double x = 0.1; x <= 3.0; x += 0.04)
+      for (double y = -1.5; y <= 1.9; y += 0.04) add(west ? -x : face_x + x, y, 0.0);  // floor
+    return c;
+  };
+  const Cloud model = scene(0.0, true), reading = scene(0.12, false);
+  const std::vector<Eigen::Vector3f> model_views(model.size(), Eigen::Vector3f(-2.0f, 0, 1)),
+      reading_views(reading.size(), Eigen::Vector3f(2.12f, 0, 1));
+  const Eigen::Isometry3d guess = planar(0.0, 0.02, 0.0);  // truth: identity
+  Icp gated;
+  gated.set_model(world_points(model), {}, model_views);
+  const IcpResult r = gated.align(world_points(reading), {}, guess, {}, kPivot, reading_views);
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(std::abs(r.transform.translation().x()), 0.01) << r.transform.translation().transpose();
+  EXPECT_LT(std::abs(r.transform.translation().y()), 0.01) << r.transform.translation().transpose();
+  // In the first iteration the gate refuses the east face's ~3,700 points (later the size gate,
+  // shrunk to the shared surfaces' residuals, gets to them first).
+  Icp first({.max_iterations = 1});
+  first.set_model(world_points(model), {}, model_views);
+  EXPECT_GT(first.align(world_points(reading), {}, guess, {}, kPivot, reading_views).rejected_side,
+            3000u);
+  // Without the scanners' positions: pulled through the wall.
+  Icp blind;
+  blind.set_model(world_points(model));
+  const IcpResult b = blind.align(world_points(reading), {}, guess, {}, kPivot);
+  EXPECT_EQ(b.rejected_side, 0u);
+  EXPECT_LT(b.transform.translation().x(), -0.04) << b.transform.translation().transpose();
+}
+
 TEST(Icp, TheIntensityGateRejectsPairsOfDifferentReflectivity) {
   Pair p = room_pair();
   Icp icp;

@@ -60,6 +60,13 @@ struct IcpConfig {
   bool project_to_surface = true;
   int normal_neighbours = 8;
   double max_thickness_ratio = 0.02;
+  // kModified, with the scanners' positions given (set_model's and align()'s `views`): a pair
+  // only where the reading's scanner stands on the side of the model's surface its own scanner
+  // saw. The two faces of one wall, seen from the rooms either side, are 10-15 cm apart and
+  // otherwise pair up and pull the fit through the wall. A scanner within `same_side_cos` of the
+  // surface's plane (cosine to its normal) decides nothing.
+  bool same_side = true;
+  double same_side_cos = 0.05;
 };
 
 // The odometry's error bounds around the guess (half-widths, treated as 3 sigma): the robot's
@@ -82,7 +89,7 @@ struct IcpResult {
   std::size_t correspondences = 0;  // in the last iteration
   // Rejections in the last iteration, by gate (kModified).
   std::size_t rejected_intensity = 0, rejected_region = 0, rejected_direction = 0,
-              rejected_size = 0;
+              rejected_size = 0, rejected_side = 0;
 };
 
 class Icp {
@@ -93,16 +100,21 @@ class Icp {
   Icp& operator=(Icp&&) noexcept;
 
   // Copies the model points (all of them, or those at `selection`) into a packed array, builds
-  // the KD-tree over them and (project_to_surface) their normals.
-  void set_model(const PointsView& model, std::span<const std::uint32_t> selection = {});
+  // the KD-tree over them and (project_to_surface) their normals. `views`: each view point's
+  // scanner position in the model frame (indexed as the view; empty: unknown), to which the
+  // normals are turned (same_side).
+  void set_model(const PointsView& model, std::span<const std::uint32_t> selection = {},
+                 std::span<const Eigen::Vector3f> views = {});
   std::size_t model_size() const;
 
   // Registers the reading points at `selection` (all points when empty). `guess` is the
   // odometry's transform reading -> model; `pivot` the robot's position in the reading frame
-  // (the heading and tilt errors turn about it).
+  // (the heading and tilt errors turn about it); `views` each reading point's scanner position
+  // in the reading frame (indexed as the view; empty: unknown, no same-side gate).
   IcpResult align(const PointsView& reading, std::span<const std::uint32_t> selection,
                   const Eigen::Isometry3d& guess, const OdometryBounds& bounds = {},
-                  const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero());
+                  const Eigen::Vector3d& pivot = Eigen::Vector3d::Zero(),
+                  std::span<const Eigen::Vector3f> views = {});
 
   const IcpConfig& config() const { return config_; }
 
@@ -116,7 +128,8 @@ class Icp {
   std::vector<Eigen::Vector3f> model_;
   std::vector<float> model_intensity_;
   std::vector<Eigen::Vector3f> model_normal_;  // zero where the surface is not planar
-  std::vector<std::uint32_t> model_source_;    // each model point's index in the view
+  std::vector<std::uint8_t> model_facing_;   // the normal faces its scanner (empty: views unknown)
+  std::vector<std::uint32_t> model_source_;  // each model point's index in the view
   std::unique_ptr<Tree> tree_;
   // Per reading point, reused between calls: the odometry's prediction, the region radius and
   // the inverse covariance of the allowed error (upper triangle).

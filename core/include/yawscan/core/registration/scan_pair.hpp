@@ -10,6 +10,7 @@
 #pragma once
 
 #include <optional>
+#include <vector>
 
 #include "yawscan/core/cloud.hpp"
 #include "yawscan/core/registration/icp.hpp"
@@ -42,6 +43,10 @@ struct PairResult {
 // `guess`: reading -> reference in config.frame; identity when absent.
 PairResult register_pair(const Cloud& reference, const Cloud& reading, const PairConfig& config,
                          const std::optional<Eigen::Isometry3d>& guess = std::nullopt);
+
+// Each point's scanner position in the cloud's world frame: the base's pose at the point's line
+// (the track) through the mount's drive frame; the origin's where the track has no such line.
+std::vector<Eigen::Vector3f> scanner_positions(const Cloud& cloud);
 
 // True when any intensity is non-zero (3DTK "uos" and xyz-only files read as all zero).
 bool has_intensities(const Cloud& cloud);
