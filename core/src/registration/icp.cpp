@@ -113,6 +113,7 @@ void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> sele
   // Each normal turned to the scanner that saw the point; unoriented where it stood nearly in the
   // surface's plane.
   model_facing_.assign(model_.size(), 0);
+  model_cos_.assign(model_.size(), 1.0f);
   for (std::size_t k = 0; k < model_.size(); ++k) {
     Eigen::Vector3f& nrm = model_normal_[k];
     const Eigen::Vector3f to_scanner = views[model_source_[k]] - model_[k];
@@ -120,6 +121,7 @@ void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> sele
     if (nrm.isZero() || !(std::abs(c) > float(config_.same_side_cos) * len)) continue;
     if (c < 0.0f) nrm = -nrm;
     model_facing_[k] = 1;
+    model_cos_[k] = std::abs(c) / len;
   }
 }
 
@@ -274,10 +276,23 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
         }
       } else {
         const Prior& p = priors_[k];
-        if (gate_intensity && std::abs(model_intensity_[j] - reading.intensity[i]) >
-                                  float(config_.intensity_epsilon)) {
-          ++result.rejected_intensity;
-          continue;
+        if (gate_intensity) {
+          float model_i = model_intensity_[j], reading_i = reading.intensity[i];
+          if (gate_side && model_facing_[j]) {
+            // Both echoes as reflectivities: each divided by the cosine of its own incidence on
+            // the model's surface (a surface seen from two directions echoes differently).
+            const Eigen::Vector3f to_scanner = tf * views[i] - m;
+            const float c = model_normal_[j].dot(to_scanner) / to_scanner.norm();
+            constexpr float kMinCos = 0.2f;  // beyond 78 deg the echo says little
+            if (c > 0.0f) {                  // behind the surface: the same-side gate's to refuse
+              model_i /= std::max(model_cos_[j], kMinCos);
+              reading_i /= std::max(c, kMinCos);
+            }
+          }
+          if (std::abs(model_i - reading_i) > float(config_.intensity_epsilon)) {
+            ++result.rejected_intensity;
+            continue;
+          }
         }
         const Eigen::Vector3f e0 = m - p.predicted;  // the error vector against the odometry
         const float e0_sq = e0.squaredNorm();

@@ -187,6 +187,38 @@ TEST(Icp, TheSameSideGateKeepsAWallsTwoFacesApart) {
   EXPECT_LT(b.transform.translation().x(), -0.04) << b.transform.translation().transpose();
 }
 
+// With the scanners' positions the intensity gate compares reflectivities: a wall (reflectivity
+// 0.6, echo 0.6 cos(incidence)) seen square-on by the model's scanner and obliquely by the
+// reading's echoes up to 0.3 less in the reading; the raw gate (0.15) refuses those pairs, the
+// normalised one keeps them.
+TEST(Icp, TheIntensityGateComparesReflectivitiesWhenTheScannersAreKnown) {
+  auto wall = [](const Eigen::Vector3f& scanner) {
+    Cloud c;
+    for (double y = -2.0; y <= 2.0; y += 0.04)
+      for (double z = 0.05; z <= 2.0; z += 0.04) {
+        CloudPoint q;
+        q.world = Eigen::Vector3f(0.0f, float(y), float(z));
+        const Eigen::Vector3f to = (scanner - q.world).normalized();
+        q.intensity = 0.6f * std::abs(to.x());
+        c.push(q);
+      }
+    return c;
+  };
+  const Eigen::Vector3f a(-3.0f, 0.0f, 1.0f), b(-1.0f, 2.0f, 1.0f);
+  const Cloud model = wall(a), reading = wall(b);
+  const std::vector<Eigen::Vector3f> model_views(model.size(), a), reading_views(reading.size(), b);
+  Icp one({.max_iterations = 1});
+  one.set_model(world_points(model), {}, model_views);
+  const IcpResult seen = one.align(world_points(reading), {}, Eigen::Isometry3d::Identity(), {},
+                                   kPivot, reading_views);
+  EXPECT_LT(seen.rejected_intensity, reading.size() / 20);
+  Icp raw({.max_iterations = 1});
+  raw.set_model(world_points(model));
+  const IcpResult blind =
+      raw.align(world_points(reading), {}, Eigen::Isometry3d::Identity(), {}, kPivot);
+  EXPECT_GT(blind.rejected_intensity, reading.size() / 4);
+}
+
 TEST(Icp, TheIntensityGateRejectsPairsOfDifferentReflectivity) {
   Pair p = room_pair();
   Icp icp;

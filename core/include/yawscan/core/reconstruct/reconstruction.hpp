@@ -27,15 +27,13 @@ namespace yawscan::core::reconstruct {
 enum class Strategy : std::uint8_t { kPaper, kFrontier };
 
 // The modified ICP as the loop runs it: scans metres apart slide along corridors slowly, so more
-// iterations than for consecutive scans while driving; and they see a surface from directions
-// tens of degrees apart, so its echo (reflectivity x cos incidence) differs by more than the
-// pairwise gate allows: at 0.15 the gate keeps only the pairs seen at like angles, a one-sided
-// subset that turns the fit (the `box` loop: 0.25 deg against 0.03 deg at 0.5). 0.5 still
-// tells a retro-reflector from a wall.
+// iterations than for consecutive scans while driving. Its intensity gate compares
+// reflectivities (each echo over the cosine of its incidence, the same-side gate's geometry):
+// raw echoes of a surface seen from directions tens of degrees apart differ by more than the gate
+// and the pairs kept were a one-sided subset that turned the fit (docs/registration.md).
 inline registration::PairConfig loop_registration() {
   registration::PairConfig c;
   c.icp.max_iterations = 150;
-  c.icp.intensity_epsilon = 0.5;
   return c;
 }
 

@@ -129,6 +129,7 @@ class Icp {
   std::vector<float> model_intensity_;
   std::vector<Eigen::Vector3f> model_normal_;  // zero where the surface is not planar
   std::vector<std::uint8_t> model_facing_;   // the normal faces its scanner (empty: views unknown)
+  std::vector<float> model_cos_;             // ... at this cosine of incidence (1 where not facing)
   std::vector<std::uint32_t> model_source_;  // each model point's index in the view
   std::unique_ptr<Tree> tree_;
   // Per reading point, reused between calls: the odometry's prediction, the region radius and
