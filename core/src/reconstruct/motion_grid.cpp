@@ -58,16 +58,16 @@ void MotionGrid::mark_free(const Eigen::Vector2d& p, double radius_m) {
     for (int dx = -r; dx <= r; ++dx) {
       const int x = c % width_ + dx, y = c / width_ + dy;
       if (x < 0 || y < 0 || x >= width_ || y >= height_ || dx * dx + dy * dy > r * r) continue;
-      cells_[std::size_t(y * width_ + x)] = GridCell::kFree;
-      driven_[std::size_t(y * width_ + x)] = 1;
+      set_driven(y * width_ + x);
     }
 }
 
+void MotionGrid::set_driven(int cell) {
+  cells_[std::size_t(cell)] = GridCell::kFree;
+  driven_[std::size_t(cell)] = 1;
+}
+
 void MotionGrid::mark_track(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  auto mark = [&](int c) {
-    cells_[std::size_t(c)] = GridCell::kFree;
-    driven_[std::size_t(c)] = 1;
-  };
   const int steps = std::max(1, int(std::ceil((b - a).norm() / (0.25 * cell_m_))));
   int last = -1;
   for (int i = 0; i <= steps; ++i) {
@@ -78,8 +78,8 @@ void MotionGrid::mark_track(const Eigen::Vector2d& a, const Eigen::Vector2d& b) 
     }
     // A diagonal step between samples: the cell beside it too, so that the track stays 4-connected.
     if (last >= 0 && c % width_ != last % width_ && c / width_ != last / width_)
-      mark((c / width_) * width_ + last % width_);
-    mark(c);
+      set_driven((c / width_) * width_ + last % width_);
+    set_driven(c);
     last = c;
   }
 }

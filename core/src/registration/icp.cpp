@@ -276,12 +276,16 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
         }
       } else {
         const Prior& p = priors_[k];
+        // The reading's scanner seen from the model's oriented surface (the intensity and
+        // same-side gates).
+        const bool facing = gate_side && model_facing_[j];
+        const Eigen::Vector3f to_scanner =
+            facing ? Eigen::Vector3f(tf * views[i] - m) : Eigen::Vector3f::Zero();
         if (gate_intensity) {
           float model_i = model_intensity_[j], reading_i = reading.intensity[i];
-          if (gate_side && model_facing_[j]) {
+          if (facing) {
             // Both echoes as reflectivities: each divided by the cosine of its own incidence on
             // the model's surface (a surface seen from two directions echoes differently).
-            const Eigen::Vector3f to_scanner = tf * views[i] - m;
             const float c = model_normal_[j].dot(to_scanner) / to_scanner.norm();
             constexpr float kMinCos = 0.2f;  // beyond 78 deg the echo says little
             if (c > 0.0f) {                  // behind the surface: the same-side gate's to refuse
@@ -308,12 +312,9 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
           ++result.rejected_direction;
           continue;
         }
-        if (gate_side && model_facing_[j]) {
-          const Eigen::Vector3f to_scanner = tf * views[i] - m;
-          if (model_normal_[j].dot(to_scanner) < -side_cos * to_scanner.norm()) {
-            ++result.rejected_side;
-            continue;
-          }
+        if (facing && model_normal_[j].dot(to_scanner) < -side_cos * to_scanner.norm()) {
+          ++result.rejected_side;
+          continue;
         }
       }
       if (!model_normal_.empty() && !model_normal_[j].isZero()) {

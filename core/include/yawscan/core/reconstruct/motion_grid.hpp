@@ -1,8 +1,8 @@
 // The mobility module's map (paper 000 §2, §6.2): the hexahedral maps of every registered scan
 // merged into one world-fixed 2D grid — blocked where any scan had an occupied cell within the
-// robot's radius, free where any scan found the cell movable and none blocked it, or where the
-// robot stood or drove, unsure where a
-// scan only reached it (possibly movable), unseen otherwise. On it: a shortest path (A*, 8
+// robot's radius, free where any scan found the cell movable and none blocked it or where the
+// robot stood or drove, unsure where a scan only reached it (possibly movable), unseen
+// otherwise. On it: a shortest path (A*, 8
 // neighbours, no corner cutting, a cost for passing close to blocked cells) on free cells to a
 // goal, and the nearest frontier (a free cell beside unseen space; Yamauchi's baseline for the
 // planner of next_position.hpp). Pure.
@@ -68,6 +68,7 @@ class MotionGrid {
 
  private:
   bool passable(int cell) const { return cells_[std::size_t(cell)] == GridCell::kFree; }
+  void set_driven(int cell);  // free for good
   Eigen::Vector2d origin_;
   double cell_m_;
   int width_, height_;
