@@ -165,6 +165,7 @@ struct EvalMap2dOptions {
   bool no_anchor = false;
   eval::Map2dEvalConfig config;
   double height_m = std::numeric_limits<double>::quiet_NaN();  // NaN: not given
+  std::string svg;                                             // empty: no picture
 };
 
 core::Expected<core::map2d::LineMap> load_line_map(const std::string& path) {
@@ -191,6 +192,11 @@ int run_eval_map2d(const EvalMap2dOptions& o) {
   const eval::Map2dEvaluator evaluator(std::move(*truth), config);
   auto e = evaluator.evaluate(*map);
   if (!e) return fail(o.map + ": " + e.error().message);
+  if (!o.svg.empty()) {
+    if (auto ok = drivers::write_file_atomic(o.svg, eval::map2d_eval_svg(evaluator, *e)); !ok) {
+      return fail(ok.error().message);
+    }
+  }
 
   Report r(o.json, /*true_false=*/true);
   r.add("map", o.map);
@@ -259,6 +265,9 @@ void add_eval_commands(CLI::App& app, Action& action) {
                 "the walls as cut at this height (a horizontal scan's): openings are gaps only "
                 "where open at it, walls not reaching it are left out (default: every wall, "
                 "every opening a gap)");
+  m->add_option("--svg", map_opts.svg,
+                "also draw the scoring here: observable wall covered (green) and not (red), map "
+                "segments (blue) with their spurious parts (orange), the true path");
   m->add_option("MAP", map_opts.map, "the line map JSON (yawscanctl map2d's map.json)")->required();
   m->callback([&action] { action = [] { return run_eval_map2d(map_opts); }; });
 }

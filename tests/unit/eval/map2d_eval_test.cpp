@@ -409,6 +409,36 @@ TEST(Map2dEvalScores, ASegmentInFreeSpaceIsSpuriousByItsLength) {
   EXPECT_EQ(e->endpoint_errors.count, 8u);  // the new ends are far from any corner
 }
 
+TEST(Map2dEvalScores, TheSamplesAndThePictureShowWhereCoverageWasLostAndWhatIsSpurious) {
+  const RoomCase room;
+  const Map2dEvaluator ev(room.truth);
+  LineMap m = room.map();
+  m.features.erase(m.features.begin());                   // one wall unmapped
+  m.features.push_back(feature({1.5, 1.0}, {2.5, 1.0}));  // a segment in free space
+  auto e = ev.evaluate(m);
+  ASSERT_TRUE(e) << e.error().message;
+  double covered = 0.0, uncovered = 0.0;
+  for (const Map2dEval::Sample& s : e->wall_samples) (s.ok ? covered : uncovered) += 0.05;
+  EXPECT_NEAR(covered + uncovered, e->observable_length_m, 1e-6);  // 5 cm samples
+  EXPECT_NEAR(covered, e->covered_length_m, 1e-6);
+  EXPECT_GT(uncovered, 1.0);
+  const auto spurious = std::count_if(e->map_samples.begin(), e->map_samples.end(),
+                                      [](const Map2dEval::Sample& s) { return !s.ok; });
+  EXPECT_EQ(spurious, 20);  // 1 m in 5 cm samples
+  EXPECT_EQ(e->segments.size(), m.features.size());
+
+  const std::string svg = map2d_eval_svg(ev, *e);
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  const auto count = [&svg](const std::string& what) {
+    std::size_t n = 0;
+    for (auto at = svg.find(what); at != std::string::npos; at = svg.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("<circle"), e->wall_samples.size() + static_cast<std::size_t>(spurious));
+  EXPECT_EQ(count("<line"), ev.faces().size() + e->segments.size());
+}
+
 TEST(Map2dEvalScores, EndpointErrorsAreTheDistancesToTheNearestTrueCorner) {
   const RoomCase room;
   const Map2dEvaluator ev(room.truth);

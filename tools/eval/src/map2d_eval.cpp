@@ -657,6 +657,8 @@ core::Expected<Map2dEval> Map2dEvaluator::evaluate(const core::map2d::LineMap& m
     core::map2d::MapFeature g = f;
     g.frame = anchor * f.frame;
     lines.push_back(map_line(g));
+    const MapLine& l = lines.back();
+    e.segments.push_back({l.origin + l.d * l.s0, l.origin + l.d * l.s1});
   }
   e.features = lines.size();
   e.endpoints = 2 * lines.size();
@@ -664,18 +666,19 @@ core::Expected<Map2dEval> Map2dEvaluator::evaluate(const core::map2d::LineMap& m
   // Coverage.
   e.observable_length_m = observable_total_m_;
   const double cos_tol = std::cos(config_.tolerance_deg * std::numbers::pi / 180.0);
+  e.wall_samples.reserve(observable_.size());
   for (const Sample& s : observable_) {
     const WallFace& f = faces_[s.face];
     const Vector2d u = (f.b - f.a).normalized();
-    for (const MapLine& l : lines) {
-      if (std::abs(u.dot(l.d)) < cos_tol) continue;
+    const bool covered = std::any_of(lines.begin(), lines.end(), [&](const MapLine& l) {
+      if (std::abs(u.dot(l.d)) < cos_tol) return false;
       const Vector2d q = s.p - l.origin;
-      if (std::abs(q.dot(l.n)) > config_.tolerance_m) continue;
+      if (std::abs(q.dot(l.n)) > config_.tolerance_m) return false;
       const double along = q.dot(l.d);
-      if (along < l.s0 || along > l.s1) continue;
-      e.covered_length_m += s.weight_m;
-      break;
-    }
+      return along >= l.s0 && along <= l.s1;
+    });
+    if (covered) e.covered_length_m += s.weight_m;
+    e.wall_samples.push_back({s.p, covered});
   }
   e.coverage = e.observable_length_m > 0.0 ? e.covered_length_m / e.observable_length_m : 0.0;
 
@@ -702,6 +705,7 @@ core::Expected<Map2dEval> Map2dEvaluator::evaluate(const core::map2d::LineMap& m
             return along >= -margin && along <= len + margin;
           });
       if (!matched) e.spurious_length_m += w;
+      e.map_samples.push_back({p, matched});
     }
   }
   e.spurious = e.map_length_m > 0.0 ? e.spurious_length_m / e.map_length_m : 0.0;

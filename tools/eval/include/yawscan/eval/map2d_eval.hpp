@@ -165,6 +165,16 @@ struct Map2dEval {
   std::optional<double> nees_mean;   // over nees_poses
   std::size_t nees_poses = 0;        // scored poses with a positive definite P
   double nees_within_bound = 0.0;    // the fraction of nees_poses with NEES <= the bound
+
+  // Where the figures come from, for pictures (map2d_eval_svg): every observable wall sample and
+  // whether a map segment covered it; every map sample and whether it was spurious; the map's
+  // segments (anchored, world frame).
+  struct Sample {
+    Eigen::Vector2d p = Eigen::Vector2d::Zero();
+    bool ok = false;  // covered (wall samples); matched a wall (map samples)
+  };
+  std::vector<Sample> wall_samples, map_samples;
+  std::vector<WallSegment> segments;
 };
 
 // The figures as `yawscanctl eval map2d` reports them, in its order and with its keys
@@ -175,6 +185,15 @@ struct Map2dReportItem {
   std::variant<std::size_t, std::optional<double>, bool, std::string> value;
 };
 std::vector<Map2dReportItem> map2d_report(const Map2dEval& e);
+
+class Map2dEvaluator;
+
+// A picture of one evaluation (`yawscanctl eval map2d --svg`): the true wall faces (grey where no
+// true pose could observe them), observable wall samples green where covered and red where not,
+// the map's segments (blue; their spurious samples orange), the true path (thin black). North up,
+// `px_per_m` pixels per metre.
+std::string map2d_eval_svg(const Map2dEvaluator& evaluator, const Map2dEval& e,
+                           double px_per_m = 40.0);
 
 class Map2dEvaluator {
  public:
@@ -190,6 +209,7 @@ class Map2dEvaluator {
   double observable_length_m(std::size_t face) const { return observable_m_.at(face); }
   std::size_t viewpoints() const { return viewpoints_.size(); }
   const Map2dEvalConfig& config() const { return config_; }
+  const Map2dTruth& truth() const { return truth_; }
 
  private:
   struct Sample {
