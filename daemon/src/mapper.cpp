@@ -127,7 +127,7 @@ nlohmann::json Mapper::status() const {
   }
   std::lock_guard lock(map_mutex_);
   const core::map2d::LineMap& map = builder_.map();
-  const std::size_t tentative = builder_.tentative();
+  const std::size_t tentative = builder_.tentative(), objects = builder_.objects();
   nlohmann::json pose = nullptr;
   if (!map.path.empty()) pose = pose_json(map.path.back().estimate);
   return {
@@ -136,8 +136,9 @@ nlohmann::json Mapper::status() const {
       {"scans", builder_.scans_added()},
       {"queued", queued},
       {"dropped", dropped},
-      {"features", map.features.size() - tentative},  // published (confirmed)
+      {"features", map.features.size() - tentative - objects},  // published (confirmed walls)
       {"tentative", tentative},
+      {"objects", objects},
       {"observations", map.observations},
       {"matched", map.matched},
       {"added", map.added},

@@ -298,6 +298,7 @@ int run_map2d(const Map2dArgs& a) {
   const core::map2d::LineMap map = builder->published();
   report["features"] = map.features.size();
   report["tentative"] = builder->tentative();
+  report["objects"] = builder->objects();
   report["observations"] = map.observations;
   report["matched"] = map.matched;
   report["added"] = map.added;

@@ -300,6 +300,7 @@ std::vector<LineSegment> Extractor::run() {
     s.p0 = f.p0;
     s.p1 = f.p1;
     s.points = f.points;
+    for (const std::uint32_t p : c.support) s.object_points += usable(p).object ? 1 : 0;
     out.push_back(s);
   }
   std::sort(out.begin(), out.end(), [](const LineSegment& a, const LineSegment& b) {

@@ -86,6 +86,7 @@ bool solve2(const Eigen::Matrix2d& s, Eigen::Matrix2d& inverse) {
 ObservedLine observed_line(const LineSegment& segment) {
   ObservedLine o;
   o.points = segment.points;
+  o.object = 2 * segment.object_points > segment.points;
   if (!std::isfinite(segment.alpha) || !std::isfinite(segment.r) || !segment.cov.allFinite() ||
       !segment.p0.allFinite() || !segment.p1.allFinite() || segment.cov(0, 0) < 0.0 ||
       segment.cov(1, 1) < 0.0) {
@@ -335,6 +336,7 @@ void LineSlam::integrate(const ObservedLine& obs_in, const Candidate& c) {
     fr.pose.yaw = add_angle(fr.pose.yaw, delta(j + 1));
   }
   ++map_.features[f].observations;
+  map_.features[f].object_observations += obs.object ? 1 : 0;
   extend(f, obs);
 }
 
@@ -387,6 +389,7 @@ void LineSlam::add_feature(const ObservedLine& obs) {
   f.s0 = obs.s0;
   f.s1 = obs.s1;
   f.observations = 1;
+  f.object_observations = obs.object ? 1 : 0;
   map_.features.push_back(f);
   predicted_.emplace_back();
 }
@@ -501,11 +504,22 @@ LineSlam::StepReport LineSlam::observe(std::uint64_t scan, MonoTime time,
   return report;
 }
 
+namespace {
+bool mostly_object(const MapFeature& f) { return 2 * f.object_observations > f.observations; }
+}  // namespace
+
 LineMap confirmed_features(const LineMap& map, int min_observations) {
   LineMap out = map;
-  std::erase_if(out.features,
-                [&](const MapFeature& f) { return f.observations < min_observations; });
+  std::erase_if(out.features, [&](const MapFeature& f) {
+    return f.observations < min_observations || mostly_object(f);
+  });
   return out;
+}
+
+std::size_t object_features(const LineMap& map, int min_observations) {
+  return static_cast<std::size_t>(std::count_if(
+      map.features.begin(), map.features.end(),
+      [&](const MapFeature& f) { return f.observations >= min_observations && mostly_object(f); }));
 }
 
 }  // namespace yawscan::core::map2d

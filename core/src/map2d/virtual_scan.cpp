@@ -14,23 +14,32 @@ namespace {
 struct Candidate {
   Eigen::Vector2d p = Eigen::Vector2d::Zero();
   double range = -1.0;  // < 0: none yet
+  double z = 0.0;       // height in the levelled robot frame
 };
+
+// Point i in the levelled robot frame.
+Eigen::Vector3d robot_point(const Cloud& cloud, std::size_t i,
+                            const Eigen::Isometry3d& world_to_robot) {
+  return world_to_robot * Eigen::Vector3d(static_cast<double>(cloud.x[i]),
+                                          static_cast<double>(cloud.y[i]),
+                                          static_cast<double>(cloud.z[i]));
+}
 
 // Point i in the levelled robot frame, projected: range < 0 when outside the band or window.
 Candidate planar_point(const Cloud& cloud, std::size_t i, const Eigen::Isometry3d& world_to_robot,
                        const VirtualScanConfig& config) {
-  const Eigen::Vector3d w(static_cast<double>(cloud.x[i]), static_cast<double>(cloud.y[i]),
-                          static_cast<double>(cloud.z[i]));
-  const Eigen::Vector3d r = world_to_robot * w;
+  const Eigen::Vector3d r = robot_point(cloud, i, world_to_robot);
   if (!(r.z() >= config.min_z_m && r.z() <= config.max_z_m)) return {};
   const double range = std::hypot(r.x(), r.y());
   if (!(range >= config.min_range_m && range <= config.max_range_m)) return {};
-  return {r.head<2>(), range};
+  return {r.head<2>(), range, r.z()};
 }
 
-void push_point(Scan2& out, const Eigen::Vector2d& p, const VirtualScanConfig& config) {
+void push_point(Scan2& out, const Eigen::Vector2d& p, const VirtualScanConfig& config,
+                bool object = false) {
   ScanPoint2 s;
   s.p = p;
+  s.object = object;
   s.cov = point_covariance(p, config);
   s.bearing = std::atan2(p.y(), p.x());
   out.points.push_back(s);
@@ -40,10 +49,17 @@ void push_point(Scan2& out, const Eigen::Vector2d& p, const VirtualScanConfig& c
 // after the zenith), one for the yawing pattern. With a band, the points within `band` of the
 // farthest are averaged instead: the maximum of the 20-100 noisy ranges a wall returns along a
 // vertical line lies 1.5-2.5 sigma behind the surface, the mean of the band's points on it.
+// With a minimum top, a line whose farthest surface (its points within the band, at least
+// 3 sigma) ends lower while the line saw something beyond it (at any height: the ceiling, a
+// wall above the band) gives an `object` point: that surface is an object standing free (a
+// machine, a table) over which the line saw no wall within the band. A wall below a window
+// ends low too, but nothing is seen beyond it.
 void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_robot,
                        const VirtualScanConfig& config, Scan2& out) {
   const bool two_sides = cloud.pattern == ScanPattern::kYawingTop;
   const double band = std::max(0.0, config.farthest_band_sigmas) * config.sigma_range_m;
+  const bool check_top = config.farthest_min_top_m > config.min_z_m;
+  const double top_band = std::max(band, 3.0 * config.sigma_range_m);
   auto side_of = [&](std::size_t i) {
     return two_sides && static_cast<double>(cloud.phi_rad[i]) > std::numbers::pi / 2.0 ? 1 : 0;
   };
@@ -52,27 +68,37 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
     std::size_t end = begin + 1;
     while (end < cloud.size() && cloud.line[end] == cloud.line[begin]) ++end;
     Candidate best[2];
+    bool object[2] = {false, false};
     for (std::size_t i = begin; i < end; ++i) {
       const Candidate c = planar_point(cloud, i, world_to_robot, config);
       if (c.range >= 0.0 && c.range > best[side_of(i)].range) best[side_of(i)] = c;
     }
-    if (band > 0.0) {
+    if (band > 0.0 || check_top) {
       Eigen::Vector2d sum[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
       int n[2] = {0, 0};
+      double top[2] = {best[0].z, best[1].z};
+      bool beyond[2] = {false, false};
       for (std::size_t i = begin; i < end; ++i) {
         const int side = side_of(i);
         if (best[side].range < 0.0) continue;
+        if (check_top && !beyond[side]) {
+          const Eigen::Vector3d r = robot_point(cloud, i, world_to_robot);
+          beyond[side] = std::hypot(r.x(), r.y()) > best[side].range + top_band;
+        }
         const Candidate c = planar_point(cloud, i, world_to_robot, config);
-        if (c.range < 0.0 || c.range < best[side].range - band) continue;
+        if (c.range < 0.0) continue;
+        if (c.range >= best[side].range - top_band) top[side] = std::max(top[side], c.z);
+        if (band <= 0.0 || c.range < best[side].range - band) continue;
         sum[side] += c.p;
         ++n[side];
       }
       for (int side = 0; side < 2; ++side) {
         if (n[side] > 0) best[side].p = sum[side] / static_cast<double>(n[side]);
+        object[side] = check_top && beyond[side] && top[side] < config.farthest_min_top_m;
       }
     }
-    for (const Candidate& c : best) {
-      if (c.range >= 0.0) push_point(out, c.p, config);
+    for (int side = 0; side < 2; ++side) {
+      if (best[side].range >= 0.0) push_point(out, best[side].p, config, object[side]);
     }
     begin = end;
   }

@@ -360,6 +360,32 @@ TEST(LineExtraction, SquareRoomGivesItsFourWallsWithTheirCornersAsEndpoints) {
   }
 }
 
+TEST(LineExtraction, SegmentsCountTheirObjectPoints) {
+  const auto walls = box(-2.6, -3.3, 3.4, 2.7);
+  auto pts = full_scan(walls, 360, Noise{}, 11);
+  // The points on the wall y = 2.7 are an object's.
+  int marked = 0;
+  for (ScanPoint2& p : pts) {
+    p.object = std::abs(p.p.y() - 2.7) < 0.05 && std::abs(p.p.x()) < 2.5;
+    marked += p.object ? 1 : 0;
+  }
+  ASSERT_GT(marked, 40);
+  const auto segs = extract_lines(pts);
+  ASSERT_EQ(segs.size(), 4u) << describe(segs);
+  int on_object = 0;
+  for (const LineSegment& s : segs) {
+    if (std::abs(s.p0.y() - 2.7) < 0.1 && std::abs(s.p1.y() - 2.7) < 0.1) {
+      ++on_object;
+      EXPECT_GE(s.object_points, marked - 4);  // a few may lie past the trimmed ends
+      EXPECT_LE(s.object_points, s.points);
+      EXPECT_GT(2 * s.object_points, s.points);
+    } else {
+      EXPECT_EQ(s.object_points, 0);
+    }
+  }
+  EXPECT_EQ(on_object, 1);
+}
+
 TEST(LineExtraction, NoiselessRoomGivesExactLines) {
   // Exact points, with covariances of 1 mm and with the scanner's (~2 cm): in the latter the
   // point just past a corner is within noise of the wall it does not belong to and may be in both

@@ -474,6 +474,33 @@ TEST(LineSlam, ExtendingMovesTheOriginAndItsCovarianceToTheMiddle) {
   EXPECT_LT((f.cov - fused).norm(), 1e-3 * fused.norm());
 }
 
+TEST(LineSlam, FeaturesSeenMostlyAsObjectsAreLandmarksButNotPublishedWalls) {
+  // A wall and a machine's face, seen three times; the machine's segment is mostly object
+  // points (ScanPoint2::object), the wall's has a few. Both are matched and localise; the
+  // published map keeps the wall.
+  LineSlam slam;
+  slam.predict_to({});
+  for (int k = 0; k < 3; ++k) {
+    LineSegment wall = segment_between({0, 3}, {8, 3}, 80),
+                machine = segment_between({4, -1}, {4, 1}, 20);
+    wall.object_points = 10;
+    machine.object_points = k == 0 ? 8 : 15;  // first seen mostly as a wall: the majority counts
+    const LineSegment segs[] = {wall, machine};
+    slam.observe(static_cast<std::uint64_t>(k), mono_from_ns(k), segs);
+  }
+  const LineMap& map = slam.map();
+  ASSERT_EQ(map.features.size(), 2u);
+  EXPECT_EQ(map.features[0].observations, 3);
+  EXPECT_EQ(map.features[0].object_observations, 0);
+  EXPECT_EQ(map.features[1].observations, 3);
+  EXPECT_EQ(map.features[1].object_observations, 2);
+  const LineMap published = confirmed_features(map, 2);
+  ASSERT_EQ(published.features.size(), 1u);
+  EXPECT_EQ(published.features[0].id, map.features[0].id);
+  EXPECT_EQ(object_features(map, 2), 1u);
+  EXPECT_EQ(object_features(map, 4), 0u);  // not confirmed yet: tentative, not an object
+}
+
 TEST(LineSlam, IntegrationOrderDoesNotDependOnTheSegmentsOrder) {
   // Strongest observation first: the filter sorts the pairings itself.
   Sim sim(room(10, 8), {2.0, 2.0, 0.0}, 41);

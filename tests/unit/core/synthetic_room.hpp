@@ -8,6 +8,7 @@
 #include <numbers>
 #include <optional>
 #include <random>
+#include <vector>
 
 #include "yawscan/core/cloud.hpp"
 #include "yawscan/core/scanner_geometry.hpp"
@@ -51,12 +52,23 @@ inline double leave(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3
 inline const Box kRoom{{0, 0, 0}, {10, 8, 3}};
 inline const Box kTable{{6, 2, 0}, {7, 5, 1.2}};  // in front of the east wall, table high
 
-// A scan of the room from a robot standing at (x, y) with heading yaw; the sensor 0.8 m above
+// What stands in the room, and an opening in its walls through which beams leave unanswered (a
+// window: the slab of the wall it cuts).
+struct Scene {
+  std::vector<Box> boxes{kTable};
+  std::optional<Box> window;
+};
+
+inline bool in_box(const Box& b, const Eigen::Vector3d& p) {
+  return (p.array() >= b.lo.array() - 1e-9).all() && (p.array() <= b.hi.array() + 1e-9).all();
+}
+
+// A scan of the scene from a robot standing at (x, y) with heading yaw; the sensor 0.8 m above
 // the base origin (the base origin on the floor). One line per degree of drive angle, one beam per
 // degree in the fan.
-inline Cloud scan_room(ScanPattern pattern, double x, double y, double yaw, std::uint64_t index = 7,
-                       std::int64_t time_ns = 1'000'000'000, double range_sigma_m = 0.0,
-                       std::uint32_t seed = 1) {
+inline Cloud scan_scene(const Scene& scene, ScanPattern pattern, double x, double y, double yaw,
+                        std::uint64_t index = 7, std::int64_t time_ns = 1'000'000'000,
+                        double range_sigma_m = 0.0, std::uint32_t seed = 1) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, range_sigma_m > 0.0 ? range_sigma_m : 1.0);
   Cloud c;
@@ -76,7 +88,14 @@ inline Cloud scan_room(ScanPattern pattern, double x, double y, double yaw, std:
       const Eigen::Vector3d d =
           base.rotation * (Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) * in_drive);
       double t = leave(kRoom, origin, d);
-      if (auto hit = enter(kTable, origin, d); hit && *hit < t) t = *hit;
+      bool box_hit = false;
+      for (const Box& box : scene.boxes) {
+        if (auto hit = enter(box, origin, d); hit && *hit < t) {
+          t = *hit;
+          box_hit = true;
+        }
+      }
+      if (!box_hit && scene.window && in_box(*scene.window, origin + t * d)) continue;
       if (range_sigma_m > 0.0) t += noise(rng);  // the scanner's range noise, along the beam
       const Eigen::Vector3d w = origin + t * d;
       CloudPoint p;
@@ -91,6 +110,13 @@ inline Cloud scan_room(ScanPattern pattern, double x, double y, double yaw, std:
     c.push_track(base);
   }
   return c;
+}
+
+// The room with its table.
+inline Cloud scan_room(ScanPattern pattern, double x, double y, double yaw, std::uint64_t index = 7,
+                       std::int64_t time_ns = 1'000'000'000, double range_sigma_m = 0.0,
+                       std::uint32_t seed = 1) {
+  return scan_scene(Scene{}, pattern, x, y, yaw, index, time_ns, range_sigma_m, seed);
 }
 
 // Distance of a world point to the nearest of the room's four walls.

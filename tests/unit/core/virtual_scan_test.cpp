@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -73,6 +74,50 @@ TEST(VirtualScan, TheFarthestBandsMeanSitsOnTheWallWhereTheFarthestPointLiesBehi
     EXPECT_GT(mean_outside(alone), 1.2 * kSigma) << seed;
     EXPECT_LT(std::abs(mean_outside(mean)), 0.2 * kSigma) << seed;
   }
+}
+
+TEST(VirtualScan, AFreeStandingMachineIsMarkedAnObjectAWallUnderAWindowIsNot) {
+  // A 1.6 m machine in front of the east wall hides it in the band: the lines over it see the
+  // ceiling beyond, so their farthest point in the band is on the machine. The west wall has a
+  // window from 1.0 m up: its lines end low too, but nothing is seen beyond them.
+  test::Scene scene;
+  const test::Box machine{{6.5, 2.0, 0.0}, {7.0, 5.0, 1.6}};
+  scene.boxes = {machine};
+  scene.window = test::Box{{-0.1, 2.0, 1.0}, {0.1, 5.0, 2.8}};
+  const Cloud c = test::scan_scene(scene, ScanPattern::kYawing, 3.0, 3.5, 0.0);
+  const auto on_machine = [&](const Eigen::Vector2d& w) {
+    return w.x() > 6.49 && w.x() < 7.01 && w.y() > 1.99 && w.y() < 5.01;
+  };
+  const auto under_window = [](const Eigen::Vector2d& w) {
+    return std::abs(w.x()) < 1e-3 && w.y() > 2.0 && w.y() < 5.0;
+  };
+  VirtualScanConfig config;
+  config.farthest_min_top_m = 2.0;
+  Scan2 s;
+  make_virtual_scan(c, config, s);
+  int machine_points = 0, window_points = 0, objects = 0;
+  for (const ScanPoint2& p : s.points) {
+    const Eigen::Vector2d w = s.odometry.apply(p.p);
+    objects += p.object ? 1 : 0;
+    if (on_machine(w)) {
+      ++machine_points;
+      EXPECT_TRUE(p.object) << w.transpose();
+    } else {
+      EXPECT_FALSE(p.object) << w.transpose();  // walls, including the one under the window
+      EXPECT_LT(wall_distance(w), 1e-4) << w.transpose();
+    }
+    window_points += under_window(w) ? 1 : 0;
+  }
+  // The machine's west face spans 2 atan(1.5 / 3.5) ~ 46 deg, less the lines near its edges that
+  // see the wall above it in the band.
+  EXPECT_GT(machine_points, 25);
+  EXPECT_EQ(objects, machine_points);
+  EXPECT_GT(window_points, 40);  // 2 atan(1.5 / 3) ~ 53 deg
+
+  // Without the check (the default, the paper's rule) nothing is marked.
+  make_virtual_scan(c, VirtualScanConfig{}, s);
+  EXPECT_TRUE(
+      std::none_of(s.points.begin(), s.points.end(), [](const ScanPoint2& p) { return p.object; }));
 }
 
 TEST(VirtualScan, NearestPerBearingAndTheHorizontalSliceSeeTheTable) {

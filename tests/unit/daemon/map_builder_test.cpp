@@ -87,9 +87,11 @@ TEST(MapBuilder, OptionsFollowTheConfiguration) {
   c.map2d.wheel_noise_m2_per_m = 0.001;
   c.map2d.overlay_scans = false;
   c.map2d.farthest_band_sigmas = 3.0;
+  c.map2d.farthest_min_top_m = 1.7;
   c.map2d.min_observations = 4;
   MapBuilderOptions o = map_builder_options(c);
   EXPECT_NEAR(o.virtual_scan.farthest_band_sigmas, 3.0, 1e-12);
+  EXPECT_NEAR(o.virtual_scan.farthest_min_top_m, 1.7, 1e-12);
   EXPECT_EQ(o.min_observations, 4);
   EXPECT_EQ(o.virtual_scan.method, core::map2d::VirtualScanMethod::kNearest);
   EXPECT_NEAR(o.virtual_scan.min_z_m, 0.4, 1e-12);

@@ -51,7 +51,10 @@ class MapBuilder {
   core::map2d::LineMap published() const {
     return core::map2d::confirmed_features(slam_.map(), options_.min_observations);
   }
-  std::size_t tentative() const;  // features in the filter not (yet) published
+  std::size_t tentative() const;  // features in the filter not (yet) confirmed
+  std::size_t objects() const {   // confirmed but not published: objects standing free
+    return core::map2d::object_features(slam_.map(), options_.min_observations);
+  }
   const std::vector<core::map2d::Scan2>& scans() const { return scans_; }
   const MapBuilderOptions& options() const { return options_; }
   std::uint64_t scans_added() const { return added_; }

@@ -48,6 +48,7 @@ struct ObservedLine {
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
   double s0 = 0.0, s1 = 0.0;
   int points = 0;
+  bool object = false;  // most of its points are on objects (LineSegment::object_points)
   bool valid = false;
   double length() const { return s1 - s0; }
 };
@@ -182,10 +183,14 @@ class LineSlam {
   Eigen::MatrixXd w_;  // capacity x 2
 };
 
-// The map as published: the features observed at least `min_observations` times. A segment
-// seen in one virtual scan only is as likely a person, a door being opened or a glance past an
-// edge as a wall; it stays in the filter, where a second observation confirms it. The path and
-// the counts are kept whole.
+// The map as published: the walls, i.e. the features observed at least `min_observations` times,
+// most of them not as objects. A segment seen in one virtual scan only is as likely a person, a
+// door being opened or a glance past an edge as a wall; it stays in the filter, where a second
+// observation confirms it. A feature seen mostly as an object standing free (a machine: its
+// surface ends low, ScanPoint2::object) is a landmark, not a wall. The path and the counts are
+// kept whole.
 LineMap confirmed_features(const LineMap& map, int min_observations);
+// Features kept from the published map as objects (observed often enough, mostly as objects).
+std::size_t object_features(const LineMap& map, int min_observations);
 
 }  // namespace yawscan::core::map2d

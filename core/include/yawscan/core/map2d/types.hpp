@@ -57,6 +57,10 @@ struct ScanPoint2 {
   Eigen::Vector2d p = Eigen::Vector2d::Zero();
   Eigen::Matrix2d cov = Eigen::Matrix2d::Identity() * 1e-4;
   double bearing = 0.0;  // atan2(p.y, p.x), the order points are kept in
+  // The surface it lies on ends below the virtual scan's `farthest_min_top_m`: an object standing
+  // free (a machine, a table), not a wall. Such points still make segments, and the SLAM uses
+  // them as landmarks, but the published wall map leaves their features out.
+  bool object = false;
 };
 
 // A (virtual) 2D scan: points in the robot frame at `time`, sorted by bearing in (-pi, pi];
@@ -77,7 +81,8 @@ struct LineSegment {
   double r = 0.0;
   Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();
   Eigen::Vector2d p0 = Eigen::Vector2d::Zero(), p1 = Eigen::Vector2d::Zero();
-  int points = 0;  // supporting points
+  int points = 0;         // supporting points
+  int object_points = 0;  // of which ScanPoint2::object
   double length() const { return (p1 - p0).norm(); }
 };
 
@@ -91,6 +96,7 @@ struct MapFeature {
   double s0 = 0.0, s1 = 0.0;
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();  // (d_y [m], d_yaw [rad]) in the frame
   int observations = 0;
+  int object_observations = 0;  // by segments mostly of object points (LineSegment)
   Eigen::Vector2d end0() const { return frame.apply({s0, 0.0}); }
   Eigen::Vector2d end1() const { return frame.apply({s1, 0.0}); }
   double length() const { return s1 - s0; }
