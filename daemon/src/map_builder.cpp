@@ -68,6 +68,7 @@ MapStep MapBuilder::add_cloud(const core::Cloud& cloud) {
   const double virtual_ms = ms_since(t0);
   MapStep step = add_scan(scratch_, track_);
   step.extract_ms += virtual_ms;
+  max_step_ms_ = std::max(max_step_ms_, step.extract_ms + step.slam_ms);  // with the virtual scan
   return step;
 }
 

@@ -34,6 +34,7 @@ TEST(MapBuilder, ScansWhileDrivingMapTheRoomsWalls) {
     EXPECT_EQ(step.scan, k);
     EXPECT_EQ(step.points, 360u);
     EXPECT_GE(step.segments, 4u) << "scan " << k;
+    EXPECT_GE(builder.max_step_ms(), step.extract_ms + step.slam_ms);  // virtual scan included
   }
   const core::map2d::LineMap& map = builder.map();
   ASSERT_EQ(map.path.size(), 8u);

@@ -33,7 +33,9 @@ struct MapStep {
   std::uint64_t scan = 0;
   std::size_t points = 0, segments = 0;
   int matched = 0, added = 0, rejected = 0;
-  double extract_ms = 0.0, slam_ms = 0.0;  // wall time of the two stages (steady_clock)
+  // Wall time of the two stages (steady_clock); extract_ms includes making the virtual scan when
+  // the step started from a cloud (add_cloud).
+  double extract_ms = 0.0, slam_ms = 0.0;
 };
 
 class MapBuilder {
@@ -58,7 +60,7 @@ class MapBuilder {
   const std::vector<core::map2d::Scan2>& scans() const { return scans_; }
   const MapBuilderOptions& options() const { return options_; }
   std::uint64_t scans_added() const { return added_; }
-  double max_step_ms() const { return max_step_ms_; }
+  double max_step_ms() const { return max_step_ms_; }  // the longest extract_ms + slam_ms
 
  private:
   MapBuilderOptions options_;
