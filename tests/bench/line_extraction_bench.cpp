@@ -2,7 +2,8 @@
 // of a cluttered room (walls with a doorway, furniture boxes, round pillars, a run of random
 // clutter; fixed seed) and on a 361-point 180 deg fan (a CARMEN-like scan), against the budget of
 // line extraction + EKF update <= 1 ms per virtual scan (aim: <= 0.3 ms for the extraction).
-// Also fit_line alone on 100 points.
+// Also fit_line alone on 100 points, and the virtual scan made from a yawing-top 3D scan of a room
+// with a machine in it (180 lines of 181 beams: 32,580 points), which precedes them.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -13,7 +14,9 @@
 #include <random>
 #include <vector>
 
+#include "../unit/core/synthetic_room.hpp"
 #include "yawscan/core/map2d/line_extraction.hpp"
+#include "yawscan/core/map2d/virtual_scan.hpp"
 
 namespace yawscan::core::map2d {
 namespace {
@@ -141,6 +144,23 @@ void BM_FitLine_100(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FitLine_100)->Unit(benchmark::kMicrosecond);
+
+void BM_VirtualScan_YawingTop(benchmark::State& state) {
+  test::Scene scene;
+  scene.boxes = {test::kTable, test::Box{{2.0, 5.5, 0.0}, {3.0, 6.5, 1.6}}};
+  const Cloud cloud =
+      test::scan_scene(scene, ScanPattern::kYawingTop, 4.0, 3.0, 0.3, 7, 1'000'000'000, 0.015, 45);
+  VirtualScanConfig config;
+  config.farthest_min_top_m = state.range(0) != 0 ? 2.0 : 0.0;
+  Scan2 scan;
+  for (auto _ : state) {
+    make_virtual_scan(cloud, config, scan);
+    benchmark::DoNotOptimize(scan.points.data());
+  }
+  state.counters["cloud_points"] = static_cast<double>(cloud.size());
+  state.counters["points"] = static_cast<double>(scan.points.size());
+}
+BENCHMARK(BM_VirtualScan_YawingTop)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace yawscan::core::map2d
