@@ -680,7 +680,12 @@ void Extractor::extend() {
       const auto& sup = cand.support;
       const LineFit grown = fit_points(
           sup.size(), [&](std::size_t i) -> const ScanPoint2& { return usable(sup[i]); });
-      if (grown.valid) cand.fit = grown;
+      if (grown.valid) {
+        cand.fit = grown;
+      } else {  // the support stays what the fit is of
+        for (std::size_t i = before; i < sup.size(); ++i) owner[sup[i]] = kFree;
+        cand.support.resize(before);
+      }
     }
   }
 }

@@ -53,9 +53,12 @@ TEST(MapBuilder, ScansWhileDrivingMapTheRoomsWalls) {
   EXPECT_GT(map.matched, 0u);
   EXPECT_GT(builder.max_step_ms(), 0.0);
 
-  // Published: the features seen at least twice; the rest are counted as tentative.
+  // Published: the features seen at least twice; the rest are counted as tentative (no objects:
+  // the options' virtual scan does not mark any, core::map2d's default).
   const core::map2d::LineMap published = builder.published();
-  EXPECT_EQ(published.features.size() + builder.tentative(), map.features.size());
+  EXPECT_EQ(builder.objects(), 0u);
+  EXPECT_EQ(published.features.size() + builder.tentative() + builder.objects(),
+            map.features.size());
   EXPECT_GE(published.features.size(), 4u);
   for (const auto& f : published.features) EXPECT_GE(f.observations, 2);
   EXPECT_EQ(published.path.size(), map.path.size());

@@ -47,6 +47,26 @@ void put_dots(std::string& out, const Frame& f, const std::vector<Map2dEval::Sam
   out += "</g>\n";
 }
 
+std::string xml_escaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string map2d_eval_svg(const Map2dEvaluator& evaluator, const Map2dEval& e, double px_per_m) {
@@ -67,11 +87,15 @@ std::string map2d_eval_svg(const Map2dEvaluator& evaluator, const Map2dEval& e, 
   if (!(f.min.x() <= f.max.x())) f.min = f.max = Eigen::Vector2d::Zero();
 
   std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  char head[256];
+  char head[160];
   std::snprintf(head, sizeof head,
                 "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"%d\" "
-                "height=\"%d\">\n<title>%s: coverage %.3f, spurious %.3f</title>\n",
-                f.width(), f.height(), e.world.c_str(), e.coverage, e.spurious);
+                "height=\"%d\">\n<title>",
+                f.width(), f.height());
+  out += head;
+  out += xml_escaped(e.world);
+  std::snprintf(head, sizeof head, ": coverage %.3f, spurious %.3f</title>\n", e.coverage,
+                e.spurious);
   out += head;
   out += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
 
