@@ -25,14 +25,17 @@ Eigen::Vector3d robot_point(const Cloud& cloud, std::size_t i,
                                           static_cast<double>(cloud.z[i]));
 }
 
-// Point i in the levelled robot frame, projected: range < 0 when outside the band or window.
-Candidate planar_point(const Cloud& cloud, std::size_t i, const Eigen::Isometry3d& world_to_robot,
-                       const VirtualScanConfig& config) {
-  const Eigen::Vector3d r = robot_point(cloud, i, world_to_robot);
+// A point of the levelled robot frame, projected: range < 0 when outside the band or window.
+Candidate projected(const Eigen::Vector3d& r, const VirtualScanConfig& config) {
   if (!(r.z() >= config.min_z_m && r.z() <= config.max_z_m)) return {};
   const double range = std::hypot(r.x(), r.y());
   if (!(range >= config.min_range_m && range <= config.max_range_m)) return {};
   return {r.head<2>(), range, r.z()};
+}
+
+Candidate planar_point(const Cloud& cloud, std::size_t i, const Eigen::Isometry3d& world_to_robot,
+                       const VirtualScanConfig& config) {
+  return projected(robot_point(cloud, i, world_to_robot), config);
 }
 
 void push_point(Scan2& out, const Eigen::Vector2d& p, const VirtualScanConfig& config,
@@ -81,11 +84,11 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
       for (std::size_t i = begin; i < end; ++i) {
         const int side = side_of(i);
         if (best[side].range < 0.0) continue;
+        const Eigen::Vector3d r = robot_point(cloud, i, world_to_robot);
         if (check_top && !beyond[side]) {
-          const Eigen::Vector3d r = robot_point(cloud, i, world_to_robot);
           beyond[side] = std::hypot(r.x(), r.y()) > best[side].range + top_band;
         }
-        const Candidate c = planar_point(cloud, i, world_to_robot, config);
+        const Candidate c = projected(r, config);
         if (c.range < 0.0) continue;
         if (c.range >= best[side].range - top_band) top[side] = std::max(top[side], c.z);
         if (band <= 0.0 || c.range < best[side].range - band) continue;
