@@ -204,6 +204,8 @@ map2d:
   min_observations: 2       # features published (files, eval) once seen this often
   wheelbase_m: 0.0          # 0 = base.track_m
   wheel_noise_m2_per_m: 0.00025
+  step_noise_m2_per_rad: 0.03  # and per radian the base's tilt changes: wheels spin on steps
+  tilt_deadband_deg: 0.2    # tilt changes within this are the inclinometer's noise
   write_period_s: 10        # 0 = only when the daemon stops
   overlay_scans: true
   queue: 8

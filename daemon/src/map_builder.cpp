@@ -43,6 +43,8 @@ MapBuilderOptions map_builder_options(const config::YawscanConfig& config) {
   o.slam.odometry.wheelbase_m = m.wheelbase_m > 0.0 ? m.wheelbase_m : config.base.track_m;
   o.slam.odometry.k_left = m.wheel_noise_m2_per_m;
   o.slam.odometry.k_right = m.wheel_noise_m2_per_m;
+  o.slam.odometry.k_tilt_m2_per_rad = m.step_noise_m2_per_rad;
+  o.slam.odometry.tilt_deadband_rad = m.tilt_deadband_deg * std::numbers::pi / 180.0;
   o.keep_scans = m.overlay_scans;
   o.min_observations = m.min_observations;
   o.virtual_scan.farthest_band_sigmas = m.farthest_band_sigmas;
@@ -64,16 +66,21 @@ MapStep MapBuilder::add_cloud(const core::Cloud& cloud) {
   const auto t0 = std::chrono::steady_clock::now();
   core::map2d::make_virtual_scan(cloud, options_.virtual_scan, scratch_);
   track_.clear();
-  for (const core::StampedPose& p : cloud.track) track_.push_back(core::map2d::planar(p));
+  tilt_.clear();
+  for (const core::StampedPose& p : cloud.track) {
+    track_.push_back(core::map2d::planar(p));
+    tilt_.push_back(core::map2d::tilt(p));
+  }
   const double virtual_ms = ms_since(t0);
-  MapStep step = add_scan(scratch_, track_);
+  MapStep step = add_scan(scratch_, track_, tilt_);
   step.extract_ms += virtual_ms;
   max_step_ms_ = std::max(max_step_ms_, step.extract_ms + step.slam_ms);  // with the virtual scan
   return step;
 }
 
 MapStep MapBuilder::add_scan(const core::map2d::Scan2& scan,
-                             std::span<const core::map2d::Pose2> odometry) {
+                             std::span<const core::map2d::Pose2> odometry,
+                             std::span<const Eigen::Vector2d> tilt) {
   MapStep step;
   step.scan = scan.index;
   step.points = scan.points.size();
@@ -83,8 +90,11 @@ MapStep MapBuilder::add_scan(const core::map2d::Scan2& scan,
   step.segments = segments.size();
   step.extract_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
-  for (const core::map2d::Pose2& p : odometry) slam_.predict_to(p);
-  slam_.predict_to(scan.odometry);
+  const bool tilted = tilt.size() == odometry.size() && !tilt.empty();
+  for (std::size_t i = 0; i < odometry.size(); ++i) {
+    slam_.predict_to(odometry[i], tilted ? tilt[i] : Eigen::Vector2d::Zero());
+  }
+  slam_.predict_to(scan.odometry, tilted ? tilt.back() : Eigen::Vector2d::Zero());
   const auto report = slam_.observe(scan.index, scan.time, segments);
   step.slam_ms = ms_since(t0);
   step.matched = report.matched;

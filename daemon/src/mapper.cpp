@@ -47,7 +47,11 @@ void Mapper::take(const core::Cloud& cloud) {
   Item item;
   core::map2d::make_virtual_scan(cloud, virtual_scan_, item.scan);
   item.track.reserve(cloud.track.size());
-  for (const core::StampedPose& p : cloud.track) item.track.push_back(core::map2d::planar(p));
+  item.tilt.reserve(cloud.track.size());
+  for (const core::StampedPose& p : cloud.track) {
+    item.track.push_back(core::map2d::planar(p));
+    item.tilt.push_back(core::map2d::tilt(p));
+  }
   {
     std::lock_guard lock(queue_mutex_);
     queue_.push_back(std::move(item));
@@ -85,7 +89,7 @@ void Mapper::run() {
 
 void Mapper::process(Item& item) {
   std::lock_guard lock(map_mutex_);
-  last_step_ = builder_.add_scan(item.scan, item.track);
+  last_step_ = builder_.add_scan(item.scan, item.track, item.tilt);
   dirty_ = true;
 }
 

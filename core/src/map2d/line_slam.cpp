@@ -166,18 +166,22 @@ Eigen::MatrixXd LineSlam::covariance() const {
   return m;
 }
 
-void LineSlam::predict_to(const Pose2& odometry) {
+void LineSlam::predict_to(const Pose2& odometry, const Eigen::Vector2d& tilt) {
   if (!finite(odometry)) return;
+  const bool tilt_ok = tilt.allFinite();
   if (!started_) {
     started_ = true;
     odometry_ = odometry;
+    if (tilt_ok) tilt_ref_ = tilt;
     robot_ = anchor_.inverse() * odometry;
     return;
   }
   const Pose2 u = odometry_.inverse() * odometry;
   odometry_ = odometry;
   robot_ = robot_ * u;
-  pending_.add(u);
+  const double tilted =
+      tilt_ok ? tilt_change(tilt_ref_, tilt, config_.odometry.tilt_deadband_rad) : 0.0;
+  pending_.add(u, tilted);
 }
 
 Eigen::Matrix3d LineSlam::pose_cov() const {

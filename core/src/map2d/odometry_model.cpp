@@ -1,6 +1,7 @@
 // The wheel-space odometry model and its recursive accumulator (see header).
 #include "yawscan/core/map2d/odometry_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace yawscan::core::map2d {
@@ -35,7 +36,17 @@ double wheel_variance(double k, double travel_m, double floor_m2) {
 
 }  // namespace
 
-WheelTravel wheel_travel(const Pose2& increment, const OdometryNoise& noise) {
+double tilt_change(Eigen::Vector2d& reference, const Eigen::Vector2d& tilt, double deadband_rad) {
+  const Eigen::Vector2d d = tilt - reference;
+  const double n = d.norm();
+  const double excess = n - std::max(0.0, deadband_rad);
+  if (!(excess > 0.0)) return 0.0;
+  reference += d * (excess / n);
+  return excess;
+}
+
+WheelTravel wheel_travel(const Pose2& increment, const OdometryNoise& noise,
+                         double tilt_change_rad) {
   const double dtheta = increment.yaw;
   const double half = 0.5 * dtheta;
   // On an arc the chord points along the mid-arc heading and is sinc(Δθ/2) of the arc's length.
@@ -44,8 +55,9 @@ WheelTravel wheel_travel(const Pose2& increment, const OdometryNoise& noise) {
   WheelTravel w;
   w.left_m = ds - 0.5 * noise.wheelbase_m * dtheta;
   w.right_m = ds + 0.5 * noise.wheelbase_m * dtheta;
-  w.var_left_m2 = wheel_variance(noise.k_left, w.left_m, noise.floor_m2);
-  w.var_right_m2 = wheel_variance(noise.k_right, w.right_m, noise.floor_m2);
+  const double step = noise.k_tilt_m2_per_rad * std::max(0.0, tilt_change_rad);
+  w.var_left_m2 = wheel_variance(noise.k_left, w.left_m, noise.floor_m2) + step;
+  w.var_right_m2 = wheel_variance(noise.k_right, w.right_m, noise.floor_m2) + step;
   return w;
 }
 
@@ -68,8 +80,9 @@ Eigen::Matrix<double, 3, 2> arc_jacobian(double left_m, double right_m, double w
   return j;
 }
 
-Eigen::Matrix3d increment_covariance(const Pose2& increment, const OdometryNoise& noise) {
-  const WheelTravel w = wheel_travel(increment, noise);
+Eigen::Matrix3d increment_covariance(const Pose2& increment, const OdometryNoise& noise,
+                                     double tilt_change_rad) {
+  const WheelTravel w = wheel_travel(increment, noise, tilt_change_rad);
   const Eigen::Matrix<double, 3, 2> j = arc_jacobian(w.left_m, w.right_m, noise.wheelbase_m);
   const Eigen::Vector2d var(w.var_left_m2, w.var_right_m2);
   return j * var.asDiagonal() * j.transpose();
@@ -94,11 +107,12 @@ void OdometryAccumulator::reset() {
   steps_ = 0;
 }
 
-void OdometryAccumulator::add(const Pose2& increment) {
+void OdometryAccumulator::add(const Pose2& increment, double tilt_change_rad) {
   const Eigen::Matrix3d j1 = adjoint_inverse(increment);
   Eigen::Matrix3d j2 = Eigen::Matrix3d::Identity();
   j2.topLeftCorner<2, 2>() = increment.R().transpose();
-  const Eigen::Matrix3d qk = j2 * increment_covariance(increment, noise_) * j2.transpose();
+  const Eigen::Matrix3d qk =
+      j2 * increment_covariance(increment, noise_, tilt_change_rad) * j2.transpose();
   f_ = j1 * f_;
   q_ = j1 * q_ * j1.transpose() + qk;
   q_ = 0.5 * (q_ + q_.transpose());

@@ -155,6 +155,10 @@ Pose2 planar(const StampedPose& pose) {
   return {pose.translation.x(), pose.translation.y(), std::atan2(ax.y(), ax.x())};
 }
 
+Eigen::Vector2d tilt(const StampedPose& pose) {
+  return (pose.rotation.conjugate() * Eigen::Vector3d::UnitZ()).head<2>();
+}
+
 Eigen::Matrix2d point_covariance(const Eigen::Vector2d& p, const VirtualScanConfig& config) {
   const double range = p.norm();
   const Eigen::Vector2d u = range > 1e-9 ? Eigen::Vector2d(p / range) : Eigen::Vector2d::UnitX();

@@ -742,5 +742,34 @@ TEST(LineSlam, PredictionGrowsThePoseCovarianceAndObservationShrinksIt) {
   EXPECT_EQ(slam.map().path.back().odometry.x, sim.odom.x);
 }
 
+TEST(LineSlam, ATiltingBaseOnAStepGrowsThePoseCovarianceALevelOneDoesNot) {
+  LineSlamConfig config;
+  config.odometry.k_tilt_m2_per_rad = 0.03;
+  LineSlam level(config), step(config), blind;  // blind: the paper's model (no step noise)
+  const Eigen::Vector2d flat = Eigen::Vector2d::Zero();
+  for (LineSlam* s : {&level, &step, &blind}) s->predict_to({}, flat);
+  for (int i = 1; i <= 100; ++i) {
+    const Pose2 odom{0.002 * i, 0.0, 0.0};
+    // Up a 12 cm step over 20 cm: the pitch rises to 0.24 rad and falls back.
+    const double pitch = 0.24 * std::sin(std::numbers::pi * i / 100.0);
+    level.predict_to(odom, {1e-4 * ((i % 2 == 0) ? 1.0 : -1.0), 0.0});  // noise in the band
+    step.predict_to(odom, {-pitch, 0.0});
+    blind.predict_to(odom, {-pitch, 0.0});
+  }
+  const double level_var = level.pose_cov()(2, 2);
+  EXPECT_NEAR(blind.pose_cov()(2, 2), level_var, 1e-15);
+  // Counted: 2 x 0.24 rad less the band three times; per wheel 0.03 m^2/rad, heading 2/b^2.
+  const double counted = 2 * 0.24 - 3 * config.odometry.tilt_deadband_rad;
+  EXPECT_NEAR(step.pose_cov()(2, 2) - level_var, 2 * 0.03 * counted / 0.25, 1e-3);
+  // A tilt that is not finite (no inclinometer) counts nothing.
+  LineSlam unknown(config);
+  unknown.predict_to({}, flat);
+  unknown.predict_to({0.1, 0.0, 0.0}, {std::nan(""), 0.0});
+  LineSlam plain(config);
+  plain.predict_to({});
+  plain.predict_to({0.1, 0.0, 0.0});
+  EXPECT_EQ(unknown.pose_cov(), plain.pose_cov());
+}
+
 }  // namespace
 }  // namespace yawscan::core::map2d

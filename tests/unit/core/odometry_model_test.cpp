@@ -119,6 +119,47 @@ TEST(OdometryModel, ZeroMotionHasOnlyTheFloor) {
   EXPECT_NEAR(q(0, 0), noise.floor_m2 / 2, 1e-20);
 }
 
+TEST(OdometryModel, TiltChangePastTheHysteresisIsCountedNoiseWithinItIsNot) {
+  std::mt19937 rng(31);
+  std::normal_distribution<double> noise(0.0, 0.0005);  // the inclinometer's, per sample
+  Eigen::Vector2d ref = Eigen::Vector2d::Zero();
+  double counted = 0.0;
+  for (int i = 0; i < 2000; ++i) {
+    counted += tilt_change(ref, Eigen::Vector2d(noise(rng), noise(rng)), 0.0035);
+  }
+  EXPECT_EQ(counted, 0.0);
+  // The front wheels climb a 12 cm step: the pitch goes to 0.24 rad and back as the rear follow.
+  counted = 0.0;
+  for (int i = 0; i <= 100; ++i) counted += tilt_change(ref, {-0.0024 * i, 0.0}, 0.0035);
+  for (int i = 100; i >= 0; --i) counted += tilt_change(ref, {-0.0024 * i, 0.0}, 0.0035);
+  // There and back, less the band once on the way up and twice on the turn back.
+  EXPECT_NEAR(counted, 2 * 0.24 - 3 * 0.0035, 1e-9);
+  EXPECT_NEAR(ref.x(), -0.0035, 1e-9);  // it trails the tilt by the band
+  // Roll counts as pitch does; without a band every change counts.
+  Eigen::Vector2d zero = Eigen::Vector2d::Zero();
+  EXPECT_NEAR(tilt_change(zero, {0.0, 0.01}, 0.0), 0.01, 1e-12);
+}
+
+TEST(OdometryModel, ATiltChangeAddsItsVarianceToEachWheel) {
+  OdometryNoise noise;
+  const Pose2 u = arc_increment(0.05, 0.05, noise.wheelbase_m);
+  const WheelTravel level = wheel_travel(u, noise, 0.1);
+  EXPECT_NEAR(level.var_left_m2, noise.k_left * 0.05 + noise.floor_m2, 1e-15);  // k_tilt 0
+  noise.k_tilt_m2_per_rad = 0.03;
+  const WheelTravel step = wheel_travel(u, noise, 0.1);
+  EXPECT_NEAR(step.var_left_m2, level.var_left_m2 + 0.003, 1e-15);
+  EXPECT_NEAR(step.var_right_m2, level.var_right_m2 + 0.003, 1e-15);
+  EXPECT_EQ(wheel_travel(u, noise, -1.0).var_left_m2, level.var_left_m2);  // no negative change
+  // Both wheels alike: along-track and heading grow by 0.003 / 2 and 2 x 0.003 / b^2.
+  const Eigen::Matrix3d q0 = increment_covariance(u, noise);
+  const Eigen::Matrix3d q1 = increment_covariance(u, noise, 0.1);
+  EXPECT_NEAR(q1(0, 0) - q0(0, 0), 0.003 / 2, 1e-9);
+  EXPECT_NEAR(q1(2, 2) - q0(2, 2), 2 * 0.003 / 0.25, 1e-9);
+  OdometryAccumulator acc(noise);
+  acc.add(u, 0.1);
+  EXPECT_NEAR(acc.covariance()(2, 2), q1(2, 2), 1e-12);
+}
+
 TEST(OdometryModel, AdjointInverseMovesAPerturbationAcrossAnIncrement) {
   const Pose2 u{0.7, -0.3, 0.4};
   const Eigen::Matrix3d j = adjoint_inverse(u);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "../core/synthetic_room.hpp"
 
@@ -84,6 +85,28 @@ TEST(MapBuilder, OneNewFeatureIsTentativeUntilSeenAgain) {
   EXPECT_EQ(eager.tentative(), 0u);
 }
 
+TEST(MapBuilder, TheTracksTiltRaisesTheProcessNoiseOnASteps) {
+  MapBuilderOptions options;
+  options.slam.odometry.k_tilt_m2_per_rad = 0.03;
+  MapBuilder level(options), step(options);
+  for (MapBuilder* b : {&level, &step}) b->add_cloud(cloud_at(0, 2.0, 4.0, 0.0));
+  core::Cloud c = cloud_at(1, 2.25, 4.0, 0.05);
+  level.add_cloud(c);
+  // The same scan with the base pitching over a step while it was taken (the inclinometer's
+  // pitch in the track's rotations; the points and the planar poses are the same).
+  ASSERT_GT(c.track.size(), 2u);
+  for (std::size_t i = 0; i < c.track.size(); ++i) {
+    const double pitch = 0.2 * std::sin(std::numbers::pi * static_cast<double>(i) /
+                                        static_cast<double>(c.track.size() - 1));
+    c.track[i].rotation = c.track[i].rotation * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY());
+  }
+  const MapStep tilted = step.add_cloud(c);
+  EXPECT_GE(tilted.matched, 4);
+  const Eigen::Matrix3d a = level.map().path.back().cov, b = step.map().path.back().cov;
+  EXPECT_GT(b.trace(), 1.2 * a.trace()) << a << "\n" << b;
+  EXPECT_NEAR(step.map().path.back().estimate.x, 2.25, 0.02);
+}
+
 TEST(MapBuilder, OptionsFollowTheConfiguration) {
   config::YawscanConfig c;
   c.base.track_m = 0.7;
@@ -93,7 +116,11 @@ TEST(MapBuilder, OptionsFollowTheConfiguration) {
   c.map2d.farthest_band_sigmas = 3.0;
   c.map2d.farthest_min_top_m = 1.7;
   c.map2d.min_observations = 4;
+  c.map2d.step_noise_m2_per_rad = 0.05;
+  c.map2d.tilt_deadband_deg = 0.5;
   MapBuilderOptions o = map_builder_options(c);
+  EXPECT_NEAR(o.slam.odometry.k_tilt_m2_per_rad, 0.05, 1e-12);
+  EXPECT_NEAR(o.slam.odometry.tilt_deadband_rad, 0.5 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_NEAR(o.virtual_scan.farthest_band_sigmas, 3.0, 1e-12);
   EXPECT_NEAR(o.virtual_scan.farthest_min_top_m, 1.7, 1e-12);
   EXPECT_EQ(o.min_observations, 4);

@@ -505,6 +505,8 @@ struct Map2dConfig {
   int min_observations = 2;               // a feature is published once seen this often
   double wheelbase_m = 0.0;               // the odometry model's; 0: base.track_m
   double wheel_noise_m2_per_m = 0.00025;  // variance of each wheel's travel per metre travelled
+  double step_noise_m2_per_rad = 0.03;    // and per radian the base's tilt changes (steps)
+  double tilt_deadband_deg = 0.2;         // tilt changes within this are the inclinometer's noise
   int write_period_s = 10;  // the map files are rewritten this often while it grows; 0: at the end
   bool overlay_scans = true;  // the virtual scans drawn in map.svg / map.png
   int queue = 8;              // virtual scans waiting for the SLAM; full: the oldest dropped
@@ -525,6 +527,8 @@ struct Map2dConfig {
     v.field("min_observations", min_observations, Range<int>{1, 1000});
     v.field("wheelbase_m", wheelbase_m, Range<double>{0.0, 10.0});
     v.field("wheel_noise_m2_per_m", wheel_noise_m2_per_m, Range<double>{1e-8, 1.0});
+    v.field("step_noise_m2_per_rad", step_noise_m2_per_rad, Range<double>{0.0, 1.0});
+    v.field("tilt_deadband_deg", tilt_deadband_deg, Range<double>{0.0, 10.0});
     v.field("write_period_s", write_period_s, Range<int>{0, 86400});
     v.field("overlay_scans", overlay_scans);
     v.field("queue", queue, Range<int>{1, 1024});

@@ -45,8 +45,11 @@ class MapBuilder {
   // A finished 3D scan: its virtual scan, then add_scan() with its pose track as the odometry.
   MapStep add_cloud(const core::Cloud& cloud);
   // A 2D scan taken at scan.odometry, after the odometry poses `odometry` (time order, since the
-  // previous scan; the scan's own pose may be the last of them or not among them).
-  MapStep add_scan(const core::map2d::Scan2& scan, std::span<const core::map2d::Pose2> odometry);
+  // previous scan; the scan's own pose may be the last of them or not among them). `tilt`: empty
+  // (unknown) or the base's tilt at each of those poses (core::map2d::tilt), the last also the
+  // scan's.
+  MapStep add_scan(const core::map2d::Scan2& scan, std::span<const core::map2d::Pose2> odometry,
+                   std::span<const Eigen::Vector2d> tilt = {});
 
   const core::map2d::LineMap& map() const { return slam_.map(); }  // every feature in the filter
   // The map to write and score: confirmed features only (core::map2d::confirmed_features).
@@ -67,6 +70,7 @@ class MapBuilder {
   core::map2d::LineSlam slam_;
   core::map2d::Scan2 scratch_;
   std::vector<core::map2d::Pose2> track_;
+  std::vector<Eigen::Vector2d> tilt_;
   std::vector<core::map2d::Scan2> scans_;
   std::uint64_t added_ = 0;
   double max_step_ms_ = 0.0;

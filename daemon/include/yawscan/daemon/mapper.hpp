@@ -44,6 +44,7 @@ class Mapper {
   struct Item {
     core::map2d::Scan2 scan;
     std::vector<core::map2d::Pose2> track;
+    std::vector<Eigen::Vector2d> tilt;  // the base's at each track pose
   };
   void run();
   void process(Item& item);

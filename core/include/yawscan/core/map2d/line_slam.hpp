@@ -87,8 +87,10 @@ class LineSlam {
 
   // The robot's odometry pose, high-rate (every line / every odometry sample), in time order. The
   // first call sets the start: the SLAM's world frame is the odometry frame and the first pose is
-  // certain (zero covariance). Non-finite poses are ignored.
-  void predict_to(const Pose2& odometry);
+  // certain (zero covariance). Non-finite poses are ignored. `tilt`: the base's tilt at the pose
+  // (the horizontal part of its up axis in its own frame; zero when unknown), whose changes
+  // raise the process noise on steps (OdometryNoise::k_tilt_m2_per_rad).
+  void predict_to(const Pose2& odometry, const Eigen::Vector2d& tilt = Eigen::Vector2d::Zero());
 
   struct StepReport {
     int observed = 0;   // segments given
@@ -161,8 +163,9 @@ class LineSlam {
 
   LineSlamConfig config_;
   bool started_ = false;
-  Pose2 odometry_;  // the last odometry pose given
-  Pose2 anchor_;    // the map frame in the world
+  Pose2 odometry_;                                      // the last odometry pose given
+  Eigen::Vector2d tilt_ref_ = Eigen::Vector2d::Zero();  // the tilt last counted (hysteresis)
+  Pose2 anchor_;                                        // the map frame in the world
   Eigen::Matrix3d anchor_cov_ = Eigen::Matrix3d::Zero();
   Pose2 robot_;                  // the current estimate, in the map frame
   OdometryAccumulator pending_;  // motion since the covariance was last predicted

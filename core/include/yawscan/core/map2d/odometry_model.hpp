@@ -21,7 +21,19 @@ struct OdometryNoise {
   double k_left = 2.5e-4;    // m^2 per m of the left wheel's travel
   double k_right = 2.5e-4;   // m^2 per m of the right wheel's travel
   double floor_m2 = 1e-12;   // per wheel and increment (keeps a standing robot's Q regular)
+  // Steps and thresholds: a wheel climbing or leaving an edge spins and is held back far beyond
+  // k. While the base's tilt changes (the inclinometer's pitch and roll), each wheel's travel
+  // variance grows by k_tilt per radian of the change (0: the paper's model, tilt ignored). The
+  // change is measured past a hysteresis of tilt_deadband_rad, which the inclinometer's noise
+  // stays within, so a level floor adds nothing (docs/map2d.md "Odometry model").
+  double k_tilt_m2_per_rad = 0.0;
+  double tilt_deadband_rad = 0.0035;
 };
+
+// The tilt change past the hysteresis: `reference` (the tilt last counted) follows `tilt` (the
+// base's, as the horizontal part of its up axis in its own frame, about (-pitch, roll) in rad)
+// once they are more than `deadband_rad` apart, and the return value is how far it moved.
+double tilt_change(Eigen::Vector2d& reference, const Eigen::Vector2d& tilt, double deadband_rad);
 
 // An increment read back as the travel of each wheel, with the travel's variances.
 struct WheelTravel {
@@ -31,8 +43,10 @@ struct WheelTravel {
 
 // The wheels' travel that makes the increment (the pose after, in the robot frame before) along a
 // circular arc: Δs = arc length (from the chord's projection on the mid-arc heading, so a
-// sideways slip of the odometry counts as no travel), s_l = Δs − bΔθ/2, s_r = Δs + bΔθ/2.
-WheelTravel wheel_travel(const Pose2& increment, const OdometryNoise& noise);
+// sideways slip of the odometry counts as no travel), s_l = Δs − bΔθ/2, s_r = Δs + bΔθ/2. The
+// base's tilt changed by `tilt_change_rad` during the increment (see OdometryNoise).
+WheelTravel wheel_travel(const Pose2& increment, const OdometryNoise& noise,
+                         double tilt_change_rad = 0.0);
 
 // The kinematic model: the increment a drive of (left_m, right_m) along a circular arc makes.
 Pose2 arc_increment(double left_m, double right_m, double wheelbase_m);
@@ -41,7 +55,8 @@ Pose2 arc_increment(double left_m, double right_m, double wheelbase_m);
 Eigen::Matrix<double, 3, 2> arc_jacobian(double left_m, double right_m, double wheelbase_m);
 
 // The 3x3 covariance of the increment's (x, y, yaw), expressed in the robot frame before it.
-Eigen::Matrix3d increment_covariance(const Pose2& increment, const OdometryNoise& noise);
+Eigen::Matrix3d increment_covariance(const Pose2& increment, const OdometryNoise& noise,
+                                     double tilt_change_rad = 0.0);
 
 // d ↦ ⊖a ⊕ d ⊕ a for a small planar perturbation d = (dx, dy, dyaw): a perturbation in the
 // frame before `a`, seen in the frame after it. For an increment u this is the process Jacobian
@@ -56,7 +71,7 @@ class OdometryAccumulator {
  public:
   explicit OdometryAccumulator(OdometryNoise noise = {});
 
-  void add(const Pose2& increment);
+  void add(const Pose2& increment, double tilt_change_rad = 0.0);
   void reset();  // back to the identity (F = I, Q = 0)
 
   const Pose2& increment() const { return total_; }         // U, in the frame at reset()
