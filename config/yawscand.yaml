@@ -199,7 +199,7 @@ map2d:
   sigma_bearing_deg: 0.25
   sigma_motion_m: 0.01
   farthest_band_sigmas: 5.0 # farthest: mean of the points within 5 sigma_range_m of it; 0 = it alone
-  farthest_min_top_m: 2.0   # farthest: a surface ending lower with something seen beyond it is an
+  farthest_min_top_m: 2.5   # farthest: a surface ending lower with something seen beyond it is an
                             # object standing free: a landmark, not a wall in the map; 0 = no check
   min_observations: 2       # features published (files, eval) once seen this often
   wheelbase_m: 0.0          # 0 = base.track_m

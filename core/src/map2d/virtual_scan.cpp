@@ -48,6 +48,24 @@ void push_point(Scan2& out, const Eigen::Vector2d& p, const VirtualScanConfig& c
   out.points.push_back(s);
 }
 
+// Consecutive points of a line (beam order) at the farthest surface's range: one surface, up or
+// down the line. The surface the farthest point lies on is a run with a point in the band; its
+// top is the run's highest point, at any height (a wall goes on above the band, up to the
+// ceiling it meets; a window between gives no points and does not break the run). The ceiling
+// also passes the surface's range, but beams hitting something else lie between.
+struct SurfaceRun {
+  double top = -std::numeric_limits<double>::infinity();
+  bool in_band = false;
+  void extend(double z, bool in_band_point) {
+    top = std::max(top, z);
+    in_band = in_band || in_band_point;
+  }
+  void close(double& surface_top) {
+    if (in_band) surface_top = std::max(surface_top, top);
+    *this = SurfaceRun{};
+  }
+};
+
 // The farthest point per (line, side): two sides for the yawing-top pattern (beams before and
 // after the zenith), one for the yawing pattern. With a band, the points within `band` of the
 // farthest are averaged instead: the maximum of the 20-100 noisy ranges a wall returns along a
@@ -81,21 +99,28 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
       int n[2] = {0, 0};
       double top[2] = {best[0].z, best[1].z};
       bool beyond[2] = {false, false};
+      SurfaceRun runs[2];
       for (std::size_t i = begin; i < end; ++i) {
         const int side = side_of(i);
         if (best[side].range < 0.0) continue;
         const Eigen::Vector3d r = robot_point(cloud, i, world_to_robot);
-        if (check_top && !beyond[side]) {
-          beyond[side] = std::hypot(r.x(), r.y()) > best[side].range + top_band;
-        }
         const Candidate c = projected(r, config);
+        if (check_top) {
+          const double h = std::hypot(r.x(), r.y());
+          if (h > best[side].range + top_band) beyond[side] = true;
+          if (r.z() >= config.min_z_m && std::abs(h - best[side].range) <= top_band) {
+            runs[side].extend(r.z(), c.range >= 0.0);
+          } else {
+            runs[side].close(top[side]);
+          }
+        }
         if (c.range < 0.0) continue;
-        if (c.range >= best[side].range - top_band) top[side] = std::max(top[side], c.z);
         if (band <= 0.0 || c.range < best[side].range - band) continue;
         sum[side] += c.p;
         ++n[side];
       }
       for (int side = 0; side < 2; ++side) {
+        runs[side].close(top[side]);
         if (n[side] > 0) best[side].p = sum[side] / static_cast<double>(n[side]);
         object[side] = check_top && beyond[side] && top[side] < config.farthest_min_top_m;
       }

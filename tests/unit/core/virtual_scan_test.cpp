@@ -120,6 +120,40 @@ TEST(VirtualScan, AFreeStandingMachineIsMarkedAnObjectAWallUnderAWindowIsNot) {
       std::none_of(s.points.begin(), s.points.end(), [](const ScanPoint2& p) { return p.object; }));
 }
 
+TEST(VirtualScan, AnOvenTallerThanTheBandIsAnObjectTheWallsUpToTheCeilingAreNot) {
+  // A 2.35 m oven in front of the north wall fills the whole band (up to 2.2 m); the lines over
+  // it see the wall behind above it. Its surface's top is measured above the band, so a minimum
+  // top above the band (2.5 m) marks it; the room's walls go up to the 2.8 m ceiling and stay
+  // walls, and the ceiling passing the oven's range above it does not make the oven taller.
+  test::Scene scene;
+  const test::Box oven{{2.0, 7.0, 0.0}, {5.0, 8.0, 2.35}};
+  scene.boxes = {oven};
+  const Cloud c = test::scan_scene(scene, ScanPattern::kYawingTop, 3.5, 3.5, 0.0);
+  const auto on_oven = [](const Eigen::Vector2d& w) {
+    return std::abs(w.y() - 7.0) < 1e-3 && w.x() > 1.99 && w.x() < 5.01;
+  };
+  VirtualScanConfig config;
+  config.farthest_min_top_m = 2.5;
+  Scan2 s;
+  make_virtual_scan(c, config, s);
+  int oven_points = 0;
+  for (const ScanPoint2& p : s.points) {
+    const Eigen::Vector2d w = s.odometry.apply(p.p);
+    if (on_oven(w)) {
+      ++oven_points;
+      EXPECT_TRUE(p.object) << w.transpose();
+    } else {
+      EXPECT_FALSE(p.object) << w.transpose();
+      EXPECT_LT(wall_distance(w), 1e-4) << w.transpose();
+    }
+  }
+  EXPECT_GT(oven_points, 30);  // 2 atan(1.5 / 3.5) ~ 46 deg of lines
+  // A minimum top within the band cannot see that: the oven is a wall.
+  config.farthest_min_top_m = 2.0;
+  make_virtual_scan(c, config, s);
+  for (const ScanPoint2& p : s.points) EXPECT_FALSE(p.object);
+}
+
 TEST(VirtualScan, NearestPerBearingAndTheHorizontalSliceSeeTheTable) {
   const Cloud c = scan_room(ScanPattern::kYawing, 3.0, 3.5, 0.0);
   for (const auto& config : {virtual_scan_preset("nearest").value(), slice_config()}) {

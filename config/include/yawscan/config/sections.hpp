@@ -500,7 +500,7 @@ struct Map2dConfig {
   double sigma_motion_m = 0.01;           // and the move compensation's residual
   double farthest_band_sigmas = 5.0;      // farthest: the mean of the points within this many
                                           // sigma_range_m of the farthest (0: the farthest alone)
-  double farthest_min_top_m = 2.0;        // farthest: a surface ending lower, something beyond
+  double farthest_min_top_m = 2.5;        // farthest: a surface ending lower, something beyond
                                           // it: an object (landmark, not a published wall)
   int min_observations = 2;               // a feature is published once seen this often
   double wheelbase_m = 0.0;               // the odometry model's; 0: base.track_m
