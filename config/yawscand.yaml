@@ -201,6 +201,7 @@ map2d:
   farthest_band_sigmas: 5.0 # farthest: mean of the points within 5 sigma_range_m of it; 0 = it alone
   farthest_min_top_m: 2.5   # farthest: a surface ending lower with something seen beyond it is an
                             # object standing free: a landmark, not a wall in the map; 0 = no check
+  farthest_drop_overhangs: true  # farthest: no point from a surface over open space (a lintel)
   min_observations: 2       # features published (files, eval) once seen this often
   wheelbase_m: 0.0          # 0 = base.track_m
   wheel_noise_m2_per_m: 0.00025

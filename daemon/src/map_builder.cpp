@@ -49,6 +49,7 @@ MapBuilderOptions map_builder_options(const config::YawscanConfig& config) {
   o.min_observations = m.min_observations;
   o.virtual_scan.farthest_band_sigmas = m.farthest_band_sigmas;
   o.virtual_scan.farthest_min_top_m = m.farthest_min_top_m;
+  o.virtual_scan.farthest_drop_overhangs = m.farthest_drop_overhangs;
   return o;
 }
 

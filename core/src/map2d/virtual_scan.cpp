@@ -53,15 +53,31 @@ void push_point(Scan2& out, const Eigen::Vector2d& p, const VirtualScanConfig& c
 // top is the run's highest point, at any height (a wall goes on above the band, up to the
 // ceiling it meets; a window between gives no points and does not break the run). The ceiling
 // also passes the surface's range, but beams hitting something else lie between.
+// A run also knows whether the beam next to its lower end went farther: then the surface hangs
+// over open space (a door's lintel, a table's edge), it does not stand on the floor.
 struct SurfaceRun {
   double top = -std::numeric_limits<double>::infinity();
-  bool in_band = false;
-  void extend(double z, bool in_band_point) {
+  double first_z = 0.0, last_z = 0.0;
+  bool open = false, in_band = false;
+  bool farther_before = false;  // the point before the run's first lies beyond the surface
+  void extend(double z, bool in_band_point, bool previous_farther) {
+    if (!open) {
+      open = true;
+      first_z = z;
+      farther_before = previous_farther;
+    }
+    last_z = z;
     top = std::max(top, z);
     in_band = in_band || in_band_point;
   }
-  void close(double& surface_top) {
-    if (in_band) surface_top = std::max(surface_top, top);
+  // Ends the run at a point that lies beyond the surface or not (`farther_after`). `rising`:
+  // the beams go up in order (1), down (-1), or unknown (0: the run's ends' heights decide).
+  void close(bool farther_after, int rising, double& surface_top, bool& overhang) {
+    if (open && in_band) {
+      surface_top = std::max(surface_top, top);
+      const bool lower_first = rising != 0 ? rising > 0 : first_z <= last_z;
+      overhang = overhang || (lower_first ? farther_before : farther_after);
+    }
     *this = SurfaceRun{};
   }
 };
@@ -80,6 +96,7 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
   const bool two_sides = cloud.pattern == ScanPattern::kYawingTop;
   const double band = std::max(0.0, config.farthest_band_sigmas) * config.sigma_range_m;
   const bool check_top = config.farthest_min_top_m > config.min_z_m;
+  const bool check_runs = check_top || config.farthest_drop_overhangs;
   const double top_band = std::max(band, 3.0 * config.sigma_range_m);
   auto side_of = [&](std::size_t i) {
     return two_sides && static_cast<double>(cloud.phi_rad[i]) > std::numbers::pi / 2.0 ? 1 : 0;
@@ -94,24 +111,30 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
       const Candidate c = planar_point(cloud, i, world_to_robot, config);
       if (c.range >= 0.0 && c.range > best[side_of(i)].range) best[side_of(i)] = c;
     }
-    if (band > 0.0 || check_top) {
+    bool overhang[2] = {false, false};
+    if (band > 0.0 || check_runs) {
       Eigen::Vector2d sum[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
       int n[2] = {0, 0};
       double top[2] = {best[0].z, best[1].z};
       bool beyond[2] = {false, false};
+      bool farther[2] = {false, false};  // the last point outside a run lay beyond the surface
+      // Yawing-top: up to the zenith on side 0, down from it on side 1.
+      const int rising[2] = {two_sides ? 1 : 0, two_sides ? -1 : 0};
       SurfaceRun runs[2];
       for (std::size_t i = begin; i < end; ++i) {
         const int side = side_of(i);
         if (best[side].range < 0.0) continue;
         const Eigen::Vector3d r = robot_point(cloud, i, world_to_robot);
         const Candidate c = projected(r, config);
-        if (check_top) {
+        if (check_runs) {
           const double h = std::hypot(r.x(), r.y());
-          if (h > best[side].range + top_band) beyond[side] = true;
+          const bool far = h > best[side].range + top_band;
+          beyond[side] = beyond[side] || far;
           if (r.z() >= config.min_z_m && std::abs(h - best[side].range) <= top_band) {
-            runs[side].extend(r.z(), c.range >= 0.0);
+            runs[side].extend(r.z(), c.range >= 0.0, farther[side]);
           } else {
-            runs[side].close(top[side]);
+            runs[side].close(far, rising[side], top[side], overhang[side]);
+            farther[side] = far;
           }
         }
         if (c.range < 0.0) continue;
@@ -120,13 +143,16 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
         ++n[side];
       }
       for (int side = 0; side < 2; ++side) {
-        runs[side].close(top[side]);
+        runs[side].close(false, rising[side], top[side], overhang[side]);
+        overhang[side] = overhang[side] && config.farthest_drop_overhangs;
         if (n[side] > 0) best[side].p = sum[side] / static_cast<double>(n[side]);
         object[side] = check_top && beyond[side] && top[side] < config.farthest_min_top_m;
       }
     }
     for (int side = 0; side < 2; ++side) {
-      if (best[side].range >= 0.0) push_point(out, best[side].p, config, object[side]);
+      if (best[side].range >= 0.0 && !overhang[side]) {
+        push_point(out, best[side].p, config, object[side]);
+      }
     }
     begin = end;
   }

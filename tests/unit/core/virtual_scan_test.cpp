@@ -154,6 +154,42 @@ TEST(VirtualScan, AnOvenTallerThanTheBandIsAnObjectTheWallsUpToTheCeilingAreNot)
   for (const ScanPoint2& p : s.points) EXPECT_FALSE(p.object);
 }
 
+TEST(VirtualScan, ASurfaceHangingOverOpenSpaceGivesNoPointWhenAskedWallsStandingOnTheFloorDo) {
+  // A lintel-like beam from 1.9 m to the 2.8 m ceiling, 2.5 m east of the robot; under it the
+  // beams go on to the east wall 7 m away, beyond the 6 m range window: the beam's face is the
+  // farthest in the band (a door's lintel with the next room out of reach, a table's edge).
+  test::Scene scene;
+  scene.boxes = {test::Box{{5.5, 2.0, 1.9}, {5.6, 5.0, 2.8}}};
+  const Cloud c = test::scan_scene(scene, ScanPattern::kYawingTop, 3.0, 3.5, 0.0);
+  const auto on_beam = [](const Eigen::Vector2d& w) {
+    return w.x() > 5.49 && w.x() < 5.61 && w.y() > 1.99 && w.y() < 5.01;  // its face or edge
+  };
+  VirtualScanConfig config;
+  config.max_range_m = 6.0;
+  Scan2 kept, dropped;
+  make_virtual_scan(c, config, kept);
+  config.farthest_drop_overhangs = true;
+  make_virtual_scan(c, config, dropped);
+  const auto count = [&](const Scan2& s, bool beam) {
+    return std::count_if(s.points.begin(), s.points.end(), [&](const ScanPoint2& p) {
+      return on_beam(s.odometry.apply(p.p)) == beam;
+    });
+  };
+  EXPECT_GT(count(kept, true), 40);  // 2 atan(1.5 / 2.5) ~ 62 deg of lines see the beam
+  EXPECT_EQ(count(dropped, true), 0);
+  // Every other point, each on a wall, stays.
+  EXPECT_EQ(count(dropped, false), count(kept, false));
+  for (const ScanPoint2& p : dropped.points) {
+    EXPECT_LT(wall_distance(dropped.odometry.apply(p.p)), 1e-4);
+  }
+  // The walls behind the table (nearer below them) are not overhangs.
+  VirtualScanConfig full;
+  full.farthest_drop_overhangs = true;
+  Scan2 room;
+  make_virtual_scan(scan_room(ScanPattern::kYawingTop, 3.0, 3.5, 0.0), full, room);
+  EXPECT_EQ(room.points.size(), 360u);
+}
+
 TEST(VirtualScan, NearestPerBearingAndTheHorizontalSliceSeeTheTable) {
   const Cloud c = scan_room(ScanPattern::kYawing, 3.0, 3.5, 0.0);
   for (const auto& config : {virtual_scan_preset("nearest").value(), slice_config()}) {

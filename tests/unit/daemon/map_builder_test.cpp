@@ -116,9 +116,12 @@ TEST(MapBuilder, OptionsFollowTheConfiguration) {
   c.map2d.farthest_band_sigmas = 3.0;
   c.map2d.farthest_min_top_m = 1.7;
   c.map2d.min_observations = 4;
+  c.map2d.farthest_drop_overhangs = false;
   c.map2d.step_noise_m2_per_rad = 0.05;
   c.map2d.tilt_deadband_deg = 0.5;
   MapBuilderOptions o = map_builder_options(c);
+  EXPECT_FALSE(o.virtual_scan.farthest_drop_overhangs);
+  EXPECT_TRUE(map_builder_options(config::YawscanConfig{}).virtual_scan.farthest_drop_overhangs);
   EXPECT_NEAR(o.slam.odometry.k_tilt_m2_per_rad, 0.05, 1e-12);
   EXPECT_NEAR(o.slam.odometry.tilt_deadband_rad, 0.5 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_NEAR(o.virtual_scan.farthest_band_sigmas, 3.0, 1e-12);

@@ -502,6 +502,7 @@ struct Map2dConfig {
                                           // sigma_range_m of the farthest (0: the farthest alone)
   double farthest_min_top_m = 2.5;        // farthest: a surface ending lower, something beyond
                                           // it: an object (landmark, not a published wall)
+  bool farthest_drop_overhangs = true;    // farthest: no point from a surface over open space
   int min_observations = 2;               // a feature is published once seen this often
   double wheelbase_m = 0.0;               // the odometry model's; 0: base.track_m
   double wheel_noise_m2_per_m = 0.00025;  // variance of each wheel's travel per metre travelled
@@ -524,6 +525,7 @@ struct Map2dConfig {
     v.field("sigma_motion_m", sigma_motion_m, Range<double>{0.0, 1.0});
     v.field("farthest_band_sigmas", farthest_band_sigmas, Range<double>{0.0, 50.0});
     v.field("farthest_min_top_m", farthest_min_top_m, Range<double>{0.0, 20.0});
+    v.field("farthest_drop_overhangs", farthest_drop_overhangs);
     v.field("min_observations", min_observations, Range<int>{1, 1000});
     v.field("wheelbase_m", wheelbase_m, Range<double>{0.0, 10.0});
     v.field("wheel_noise_m2_per_m", wheel_noise_m2_per_m, Range<double>{1e-8, 1.0});

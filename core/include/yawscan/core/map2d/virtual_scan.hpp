@@ -5,7 +5,9 @@
 // side of the fan), within a height band and a range window; by default the mean of the points
 // within a few range sigmas of the farthest, which removes the maximum's bias behind the wall.
 // Walls bound an indoor scene, so the farthest point of a vertical fan is most probably a wall;
-// floor, ceiling and clutter in front are dropped.
+// floor, ceiling and clutter in front are dropped. Optionally (the daemon's default) a line
+// whose farthest surface ends low with something beyond it is marked an object, and one whose
+// farthest surface hangs over open space (a lintel) gives no point.
 //
 // Two baselines from the same cloud, for comparison (paper 001 Fig. 4 and 6):
 //  * kNearest: the nearest point per bearing bin in the band (what pointcloud_to_laserscan and
@@ -46,6 +48,10 @@ struct VirtualScanConfig {
   // it (the ceiling, a wall behind) is an object standing free, not a wall: its point is marked
   // ScanPoint2::object. At most min_z_m: no check (the paper's rule).
   double farthest_min_top_m = 0.0;
+  // kFarthest: a line whose farthest surface hangs over open space (the beam next to its lower
+  // end went farther: a door's lintel, a table's edge, a beam) gives no point: it is not a wall
+  // standing on the floor, and a lintel would join the wall's segments across the door.
+  bool farthest_drop_overhangs = false;
 };
 
 // The converters' baseline: nearest per 1 deg bin up to 2 m (obstacles the robot could hit; the
