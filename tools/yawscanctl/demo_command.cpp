@@ -42,11 +42,12 @@ struct DemoOptions {
   double duration_s = 0.0;  // 0: until the route is done (at most max_s)
   double max_s = 600.0;
   std::uint32_t seed = 1;
-  std::string pattern;       // empty: the mode's (drive: yawing, map2d: yawing_top)
-  double speed_m_s = 0.0;    // 0: the mode's (drive: 0.5 m/s, issue 6; map2d: 0.2 m/s)
-  double turn_deg_s = 30.0;  // the route's turn rate
-  int stream_port = 0;       // the point stream's port on loopback; 0: any free one
-  bool recording = true;     // record the session (sessions/)
+  std::string pattern;          // empty: the mode's (drive: yawing, map2d: yawing_top)
+  double speed_m_s = 0.0;       // 0: the mode's (drive: 0.5 m/s, issue 6; map2d: 0.2 m/s)
+  double turn_deg_s = 30.0;     // the route's turn rate
+  double drive_step_deg = 0.0;  // drive turn per LMS line; 0: scanner.drive_step_deg's (1 deg)
+  int stream_port = 0;          // the point stream's port on loopback; 0: any free one
+  bool recording = true;        // record the session (sessions/)
 };
 
 volatile sig_atomic_t g_interrupted = 0;
@@ -310,6 +311,7 @@ int run_demo(DemoOptions o) {
   // mount as calibrated (its systematic errors, from the simulator).
   c.scanner.pattern = o.pattern == "yawing_top" ? config::ScanPatternName::kYawingTop
                                                 : config::ScanPatternName::kYawing;
+  if (o.drive_step_deg > 0.0) c.scanner.drive_step_deg = o.drive_step_deg;
   const nlohmann::json mount = endpoints.value("mount", nlohmann::json::object());
   c.scanner.drive_x_m = mount.value("drive_x_m", c.scanner.drive_x_m);
   c.scanner.drive_y_m = mount.value("drive_y_m", c.scanner.drive_y_m);
@@ -486,6 +488,10 @@ void add_demo_command(CLI::App& app, Action& action) {
                    "every ~0.5 m)");
   demo->add_option("--turn-rate", opts.turn_deg_s, "turn at this rate on the route (deg/s)")
       ->capture_default_str();
+  demo->add_option("--drive-step", opts.drive_step_deg,
+                   "drive turn per LMS line (deg; default 1: a yawing-top scan in 2.4 s; 2: in "
+                   "1.2 s, a virtual scan every 0.6 m at 0.5 m/s)")
+      ->check(CLI::Range(0.05, 10.0));
   demo->add_flag("!--no-recording", opts.recording,
                  "do not record the session (sessions/; the recorder's ring costs ~28 MiB)");
   demo->add_option("--stream-port", opts.stream_port,
