@@ -2,6 +2,7 @@
 #include "yawscan/daemon/map_builder.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include <numbers>
 
@@ -92,10 +93,12 @@ MapStep MapBuilder::add_scan(const core::map2d::Scan2& scan,
   step.extract_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   const bool tilted = tilt.size() == odometry.size() && !tilt.empty();
+  const Eigen::Vector2d unknown =
+      Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   for (std::size_t i = 0; i < odometry.size(); ++i) {
-    slam_.predict_to(odometry[i], tilted ? tilt[i] : Eigen::Vector2d::Zero());
+    slam_.predict_to(odometry[i], tilted ? tilt[i] : unknown);
   }
-  slam_.predict_to(scan.odometry, tilted ? tilt.back() : Eigen::Vector2d::Zero());
+  slam_.predict_to(scan.odometry, tilted ? tilt.back() : unknown);
   const auto report = slam_.observe(scan.index, scan.time, segments);
   step.slam_ms = ms_since(t0);
   step.matched = report.matched;

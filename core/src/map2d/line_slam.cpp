@@ -169,10 +169,13 @@ Eigen::MatrixXd LineSlam::covariance() const {
 void LineSlam::predict_to(const Pose2& odometry, const Eigen::Vector2d& tilt) {
   if (!finite(odometry)) return;
   const bool tilt_ok = tilt.allFinite();
+  if (tilt_ok && !tilt_known_) {  // the first measured tilt is the reference, not a change
+    tilt_known_ = true;
+    tilt_ref_ = tilt;
+  }
   if (!started_) {
     started_ = true;
     odometry_ = odometry;
-    if (tilt_ok) tilt_ref_ = tilt;
     robot_ = anchor_.inverse() * odometry;
     return;
   }

@@ -37,6 +37,7 @@ double wheel_variance(double k, double travel_m, double floor_m2) {
 }  // namespace
 
 double tilt_change(Eigen::Vector2d& reference, const Eigen::Vector2d& tilt, double deadband_rad) {
+  if (!tilt.allFinite() || !reference.allFinite()) return 0.0;  // unknown: nothing counted
   const Eigen::Vector2d d = tilt - reference;
   const double n = d.norm();
   const double excess = n - std::max(0.0, deadband_rad);

@@ -72,11 +72,14 @@ struct SurfaceRun {
   }
   // Ends the run at a point that lies beyond the surface or not (`farther_after`). `rising`:
   // the beams go up in order (1), down (-1), or unknown (0: the run's ends' heights decide).
-  void close(bool farther_after, int rising, double& surface_top, bool& overhang) {
+  // The surface stands when any of its runs in the band does (a wall under an opening that
+  // shows something beyond has a hanging run above the opening, but stands on the floor).
+  void close(bool farther_after, int rising, double& surface_top, bool& seen, bool& stands) {
     if (open && in_band) {
       surface_top = std::max(surface_top, top);
       const bool lower_first = rising != 0 ? rising > 0 : first_z <= last_z;
-      overhang = overhang || (lower_first ? farther_before : farther_after);
+      seen = true;
+      stands = stands || !(lower_first ? farther_before : farther_after);
     }
     *this = SurfaceRun{};
   }
@@ -86,11 +89,12 @@ struct SurfaceRun {
 // after the zenith), one for the yawing pattern. With a band, the points within `band` of the
 // farthest are averaged instead: the maximum of the 20-100 noisy ranges a wall returns along a
 // vertical line lies 1.5-2.5 sigma behind the surface, the mean of the band's points on it.
-// With a minimum top, a line whose farthest surface (its points within the band, at least
-// 3 sigma) ends lower while the line saw something beyond it (at any height: the ceiling, a
-// wall above the band) gives an `object` point: that surface is an object standing free (a
-// machine, a table) over which the line saw no wall within the band. A wall below a window
-// ends low too, but nothing is seen beyond it.
+// With a minimum top, a line whose farthest surface (its run, above) ends lower while the line
+// saw something beyond it (at any height: the ceiling, a wall behind) gives an `object` point:
+// that surface is an object standing free (a machine, an oven). A wall below a window that
+// reaches the ceiling ends low too, but nothing is seen beyond it. With overhangs dropped, a
+// line whose farthest surface hangs over open space (none of its runs in the band has something
+// nearer, or nothing, under it) gives no point.
 void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_robot,
                        const VirtualScanConfig& config, Scan2& out) {
   const bool two_sides = cloud.pattern == ScanPattern::kYawingTop;
@@ -120,6 +124,7 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
       bool farther[2] = {false, false};  // the last point outside a run lay beyond the surface
       // Yawing-top: up to the zenith on side 0, down from it on side 1.
       const int rising[2] = {two_sides ? 1 : 0, two_sides ? -1 : 0};
+      bool seen[2] = {false, false}, stands[2] = {false, false};
       SurfaceRun runs[2];
       for (std::size_t i = begin; i < end; ++i) {
         const int side = side_of(i);
@@ -133,7 +138,7 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
           if (r.z() >= config.min_z_m && std::abs(h - best[side].range) <= top_band) {
             runs[side].extend(r.z(), c.range >= 0.0, farther[side]);
           } else {
-            runs[side].close(far, rising[side], top[side], overhang[side]);
+            runs[side].close(far, rising[side], top[side], seen[side], stands[side]);
             farther[side] = far;
           }
         }
@@ -143,8 +148,8 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
         ++n[side];
       }
       for (int side = 0; side < 2; ++side) {
-        runs[side].close(false, rising[side], top[side], overhang[side]);
-        overhang[side] = overhang[side] && config.farthest_drop_overhangs;
+        runs[side].close(false, rising[side], top[side], seen[side], stands[side]);
+        overhang[side] = config.farthest_drop_overhangs && seen[side] && !stands[side];
         if (n[side] > 0) best[side].p = sum[side] / static_cast<double>(n[side]);
         object[side] = check_top && beyond[side] && top[side] < config.farthest_min_top_m;
       }

@@ -761,14 +761,20 @@ TEST(LineSlam, ATiltingBaseOnAStepGrowsThePoseCovarianceALevelOneDoesNot) {
   // Counted: 2 x 0.24 rad less the band three times; per wheel 0.03 m^2/rad, heading 2/b^2.
   const double counted = 2 * 0.24 - 3 * config.odometry.tilt_deadband_rad;
   EXPECT_NEAR(step.pose_cov()(2, 2) - level_var, 2 * 0.03 * counted / 0.25, 1e-3);
-  // A tilt that is not finite (no inclinometer) counts nothing.
+  // A tilt that is not finite (no inclinometer, a bad sample) counts nothing and does not
+  // spoil the reference; unknown at first, the first measured tilt (on a slope) is the
+  // reference, not a change.
+  const double inf = std::numeric_limits<double>::infinity();
   LineSlam unknown(config);
-  unknown.predict_to({}, flat);
-  unknown.predict_to({0.1, 0.0, 0.0}, {std::nan(""), 0.0});
+  unknown.predict_to({});                                     // unknown
+  unknown.predict_to({0.05, 0.0, 0.0}, {-0.1, 0.0});          // the first measured: on a slope
+  unknown.predict_to({0.10, 0.0, 0.0}, {inf, 0.0});           // a bad sample
+  unknown.predict_to({0.15, 0.0, 0.0}, {std::nan(""), 0.0});  // none
+  unknown.predict_to({0.20, 0.0, 0.0}, {-0.1, 0.0});          // still on the slope
   LineSlam plain(config);
-  plain.predict_to({});
-  plain.predict_to({0.1, 0.0, 0.0});
-  EXPECT_EQ(unknown.pose_cov(), plain.pose_cov());
+  for (int i = 0; i <= 4; ++i) plain.predict_to({0.05 * i, 0.0, 0.0});
+  ASSERT_TRUE(unknown.pose_cov().allFinite());
+  EXPECT_NEAR((unknown.pose_cov() - plain.pose_cov()).norm(), 0.0, 1e-15);
 }
 
 }  // namespace

@@ -182,6 +182,15 @@ TEST(VirtualScan, ASurfaceHangingOverOpenSpaceGivesNoPointWhenAskedWallsStanding
   for (const ScanPoint2& p : dropped.points) {
     EXPECT_LT(wall_distance(dropped.odometry.apply(p.p)), 1e-4);
   }
+  // A partition with a hatch from 1.0 to 1.5 m that shows the space behind: its run above the
+  // hatch hangs, the one below stands on the floor; the surface stands.
+  test::Scene hatch;
+  hatch.boxes = {test::Box{{5.5, 2.0, 0.0}, {5.6, 5.0, 1.0}},
+                 test::Box{{5.5, 2.0, 1.5}, {5.6, 5.0, 3.0}}};
+  Scan2 partition;
+  make_virtual_scan(test::scan_scene(hatch, ScanPattern::kYawingTop, 3.0, 3.5, 0.0), config,
+                    partition);
+  EXPECT_GT(count(partition, true), 40);
   // The walls behind the table (nearer below them) are not overhangs.
   VirtualScanConfig full;
   full.farthest_drop_overhangs = true;

@@ -85,7 +85,7 @@ TEST(MapBuilder, OneNewFeatureIsTentativeUntilSeenAgain) {
   EXPECT_EQ(eager.tentative(), 0u);
 }
 
-TEST(MapBuilder, TheTracksTiltRaisesTheProcessNoiseOnASteps) {
+TEST(MapBuilder, TheTracksTiltRaisesTheProcessNoiseOnAStep) {
   MapBuilderOptions options;
   options.slam.odometry.k_tilt_m2_per_rad = 0.03;
   MapBuilder level(options), step(options);

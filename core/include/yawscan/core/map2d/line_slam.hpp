@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -88,9 +89,11 @@ class LineSlam {
   // The robot's odometry pose, high-rate (every line / every odometry sample), in time order. The
   // first call sets the start: the SLAM's world frame is the odometry frame and the first pose is
   // certain (zero covariance). Non-finite poses are ignored. `tilt`: the base's tilt at the pose
-  // (the horizontal part of its up axis in its own frame; zero when unknown), whose changes
-  // raise the process noise on steps (OdometryNoise::k_tilt_m2_per_rad).
-  void predict_to(const Pose2& odometry, const Eigen::Vector2d& tilt = Eigen::Vector2d::Zero());
+  // (core::map2d::tilt; not finite when unknown: nothing counted, and the first finite one is
+  // the reference), whose changes raise the process noise on steps
+  // (OdometryNoise::k_tilt_m2_per_rad).
+  void predict_to(const Pose2& odometry, const Eigen::Vector2d& tilt = Eigen::Vector2d::Constant(
+                                             std::numeric_limits<double>::quiet_NaN()));
 
   struct StepReport {
     int observed = 0;   // segments given
@@ -165,6 +168,7 @@ class LineSlam {
   bool started_ = false;
   Pose2 odometry_;                                      // the last odometry pose given
   Eigen::Vector2d tilt_ref_ = Eigen::Vector2d::Zero();  // the tilt last counted (hysteresis)
+  bool tilt_known_ = false;                             // tilt_ref_ is a measured tilt
   Pose2 anchor_;                                        // the map frame in the world
   Eigen::Matrix3d anchor_cov_ = Eigen::Matrix3d::Zero();
   Pose2 robot_;                  // the current estimate, in the map frame

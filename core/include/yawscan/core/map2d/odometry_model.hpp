@@ -31,8 +31,8 @@ struct OdometryNoise {
 };
 
 // The tilt change past the hysteresis: `reference` (the tilt last counted) follows `tilt` (the
-// base's, as the horizontal part of its up axis in its own frame, about (-pitch, roll) in rad)
-// once they are more than `deadband_rad` apart, and the return value is how far it moved.
+// base's, core::map2d::tilt: about (-pitch, roll) in rad) once they are more than
+// `deadband_rad` apart, and the return value is how far it moved. Not finite: 0, unchanged.
 double tilt_change(Eigen::Vector2d& reference, const Eigen::Vector2d& tilt, double deadband_rad);
 
 // An increment read back as the travel of each wheel, with the travel's variances.

@@ -65,8 +65,9 @@ Expected<VirtualScanConfig> virtual_scan_preset(std::string_view name, VirtualSc
 
 // The base's odometry pose projected onto the plane (x, y and the heading of its x axis).
 Pose2 planar(const StampedPose& pose);
-// The base's tilt: the horizontal part of its up axis in its own frame (about (-pitch, roll) in
-// rad for small angles; zero on a level floor), what the SLAM's step noise watches.
+// The base's tilt: the world's vertical seen from the base, its horizontal part (about
+// (-pitch, roll) in rad for small angles; zero on a level floor), what the SLAM's step noise
+// watches.
 Eigen::Vector2d tilt(const StampedPose& pose);
 
 // The virtual scan of `cloud` into `out` (cleared first; its capacity is reused). The reference
