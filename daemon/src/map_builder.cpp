@@ -54,6 +54,18 @@ MapBuilderOptions map_builder_options(const config::YawscanConfig& config) {
   return o;
 }
 
+void slam_track(const core::Cloud& cloud, std::vector<core::map2d::Pose2>& poses,
+                std::vector<Eigen::Vector2d>& tilt) {
+  poses.clear();
+  tilt.clear();
+  poses.reserve(cloud.track.size());
+  tilt.reserve(cloud.track.size());
+  for (const core::StampedPose& p : cloud.track) {
+    poses.push_back(core::map2d::planar(p));
+    tilt.push_back(core::map2d::tilt(p));
+  }
+}
+
 std::size_t MapBuilder::tentative() const {
   const auto& f = slam_.map().features;
   return static_cast<std::size_t>(std::count_if(f.begin(), f.end(), [&](const auto& x) {
@@ -67,12 +79,7 @@ MapBuilder::MapBuilder(MapBuilderOptions options)
 MapStep MapBuilder::add_cloud(const core::Cloud& cloud) {
   const auto t0 = std::chrono::steady_clock::now();
   core::map2d::make_virtual_scan(cloud, options_.virtual_scan, scratch_);
-  track_.clear();
-  tilt_.clear();
-  for (const core::StampedPose& p : cloud.track) {
-    track_.push_back(core::map2d::planar(p));
-    tilt_.push_back(core::map2d::tilt(p));
-  }
+  slam_track(cloud, track_, tilt_);
   const double virtual_ms = ms_since(t0);
   MapStep step = add_scan(scratch_, track_, tilt_);
   step.extract_ms += virtual_ms;

@@ -46,12 +46,7 @@ void Mapper::stop() {
 void Mapper::take(const core::Cloud& cloud) {
   Item item;
   core::map2d::make_virtual_scan(cloud, virtual_scan_, item.scan);
-  item.track.reserve(cloud.track.size());
-  item.tilt.reserve(cloud.track.size());
-  for (const core::StampedPose& p : cloud.track) {
-    item.track.push_back(core::map2d::planar(p));
-    item.tilt.push_back(core::map2d::tilt(p));
-  }
+  slam_track(cloud, item.track, item.tilt);
   {
     std::lock_guard lock(queue_mutex_);
     queue_.push_back(std::move(item));

@@ -29,6 +29,11 @@ struct MapBuilderOptions {
 // The options a configuration asks for (map2d.*, base.track_m as the default wheelbase).
 MapBuilderOptions map_builder_options(const config::YawscanConfig& config);
 
+// A cloud's pose track as the SLAM takes it: the planar poses and the base's tilt at each
+// (core::map2d::planar, core::map2d::tilt), into `poses` and `tilt` (cleared first).
+void slam_track(const core::Cloud& cloud, std::vector<core::map2d::Pose2>& poses,
+                std::vector<Eigen::Vector2d>& tilt);
+
 struct MapStep {
   std::uint64_t scan = 0;
   std::size_t points = 0, segments = 0;
