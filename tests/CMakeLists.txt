@@ -27,7 +27,9 @@ function(yawscan_test_tools target)
 endfunction()
 
 function(yawscan_test name)
-  # LOCK: tests sharing it never run at the same time (ctest RESOURCE_LOCK).
+  # LOCK: tests sharing it never run at the same time (ctest RESOURCE_LOCK). They are the suite's
+  # critical path (one after the other, ~130 s): a high COST starts them first, beside the rest,
+  # when ctest has no timings yet (a clean clone).
   cmake_parse_arguments(ARG "" "LABEL;LOCK" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock)
@@ -36,7 +38,7 @@ function(yawscan_test name)
   target_precompile_headers(${name} REUSE_FROM yawscan_test_pch)
   set(lock)
   if(ARG_LOCK)
-    set(lock RESOURCE_LOCK ${ARG_LOCK})
+    set(lock RESOURCE_LOCK ${ARG_LOCK} COST 1000)
   endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS ${ARG_LABEL} ${lock})

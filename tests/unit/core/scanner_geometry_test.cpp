@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numbers>
+#include <vector>
 
 namespace yawscan::core {
 namespace {
@@ -41,18 +43,19 @@ TEST(ScannerGeometry, TheDriveTurnsTheFanAndItsOffsetAboutTheUprightAxis) {
 TEST(ScannerGeometry, AFullYawingTurnCoversEveryDirection) {
   // Every direction on a coarse sphere grid lies within 1 deg of some beam of a 1 x 1 deg scan.
   ScannerMount m;
+  std::vector<Eigen::Vector3d> beams;  // the turn's 360 x 181 beams, computed once
+  beams.reserve(360 * 181);
+  for (int d = 0; d < 360; ++d) {
+    for (int b = 0; b <= 180; ++b)
+      beams.push_back(beam_in_base(m, d * kPi / 180, b * kPi / 180).direction);
+  }
   for (int el = -85; el <= 85; el += 17) {
     for (int az = 0; az < 360; az += 23) {
       const double e = el * kPi / 180, a = az * kPi / 180;
       const Eigen::Vector3d want(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
-      double best = 1e9;
-      for (int d = 0; d < 360; ++d) {
-        for (int b = 0; b <= 180; ++b) {
-          const auto r = beam_in_base(m, d * kPi / 180, b * kPi / 180);
-          best = std::min(best, std::acos(std::min(1.0, r.direction.dot(want))));
-        }
-      }
-      EXPECT_LT(best, kPi / 180) << el << " " << az;
+      double closest = -1.0;  // the largest cosine: the smallest angle
+      for (const Eigen::Vector3d& r : beams) closest = std::max(closest, r.dot(want));
+      EXPECT_LT(std::acos(std::min(1.0, closest)), kPi / 180) << el << " " << az;
     }
   }
 }
