@@ -198,7 +198,7 @@ map2d:
   sigma_range_m: 0.015
   sigma_bearing_deg: 0.25
   sigma_motion_m: 0.01
-  farthest_band_sigmas: 5.0 # farthest: mean of the points within 5 sigma_range_m of it; 0 = it alone
+  farthest_band_sigmas: 3.0 # farthest: mean of the points within 3 sigma_range_m of it; 0 = it alone
   farthest_min_top_m: 2.5   # farthest: a surface ending lower with something seen beyond it is an
                             # object standing free: a landmark, not a wall in the map; 0 = no check
   farthest_drop_overhangs: true  # farthest: no point from a surface over open space (a lintel)

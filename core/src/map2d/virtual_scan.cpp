@@ -101,7 +101,9 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
   const double band = std::max(0.0, config.farthest_band_sigmas) * config.sigma_range_m;
   const bool check_top = config.farthest_min_top_m > config.min_z_m;
   const bool check_runs = check_top || config.farthest_drop_overhangs;
-  const double top_band = std::max(band, 3.0 * config.sigma_range_m);
+  // The runs follow a surface: at least 5 sigma, whatever the averaging band (the drive turns
+  // while a line is taken, so an oblique wall's range drifts a few centimetres along the line).
+  const double top_band = std::max(band, 5.0 * config.sigma_range_m);
   auto side_of = [&](std::size_t i) {
     return two_sides && static_cast<double>(cloud.phi_rad[i]) > std::numbers::pi / 2.0 ? 1 : 0;
   };

@@ -49,7 +49,8 @@ TEST(VirtualScan, YawingTopKeepsTwoPointsPerLineOneEachSide) {
 
 TEST(VirtualScan, TheFarthestBandsMeanSitsOnTheWallWhereTheFarthestPointLiesBehindIt) {
   // With 1.5 cm range noise the farthest of the ~30 wall points a vertical line has in the height
-  // band lies ~1.5 sigma behind the wall; the mean of the points within 5 sigma of it is on it.
+  // band lies ~1.5 sigma behind the wall; the mean of the points within 5 sigma of it is on it,
+  // within 3 sigma (the default) 0.2-0.3 sigma behind it.
   constexpr double kSigma = 0.015;
   auto mean_outside = [](const Scan2& s) {
     double sum = 0.0;
@@ -64,15 +65,21 @@ TEST(VirtualScan, TheFarthestBandsMeanSitsOnTheWallWhereTheFarthestPointLiesBehi
   farthest_alone.sigma_range_m = kSigma;
   VirtualScanConfig band = farthest_alone;
   band.farthest_band_sigmas = 5.0;
+  VirtualScanConfig narrow = farthest_alone;  // the default: less clutter in front of walls
+  narrow.farthest_band_sigmas = 3.0;
   for (std::uint32_t seed = 1; seed <= 3; ++seed) {
     const Cloud c = scan_room(ScanPattern::kYawing, 3.0, 3.5, 0.4, 7, 1'000'000'000, kSigma, seed);
-    Scan2 alone, mean;
+    Scan2 alone, mean, narrow_mean;
     make_virtual_scan(c, farthest_alone, alone);
     make_virtual_scan(c, band, mean);
+    make_virtual_scan(c, narrow, narrow_mean);
     ASSERT_EQ(alone.points.size(), 360u);
     ASSERT_EQ(mean.points.size(), 360u);
+    ASSERT_EQ(narrow_mean.points.size(), 360u);
     EXPECT_GT(mean_outside(alone), 1.2 * kSigma) << seed;
     EXPECT_LT(std::abs(mean_outside(mean)), 0.2 * kSigma) << seed;
+    EXPECT_GT(mean_outside(narrow_mean), 0.05 * kSigma) << seed;  // a little behind: the band
+    EXPECT_LT(mean_outside(narrow_mean), 0.4 * kSigma) << seed;   // cuts the near side's tail
   }
 }
 

@@ -113,7 +113,7 @@ TEST(MapBuilder, OptionsFollowTheConfiguration) {
   c.map2d.virtual_scan = config::VirtualScanName::kSlice;
   c.map2d.wheel_noise_m2_per_m = 0.001;
   c.map2d.overlay_scans = false;
-  c.map2d.farthest_band_sigmas = 3.0;
+  c.map2d.farthest_band_sigmas = 4.5;
   c.map2d.farthest_min_top_m = 1.7;
   c.map2d.min_observations = 4;
   c.map2d.farthest_drop_overhangs = false;
@@ -124,7 +124,7 @@ TEST(MapBuilder, OptionsFollowTheConfiguration) {
   EXPECT_TRUE(map_builder_options(config::YawscanConfig{}).virtual_scan.farthest_drop_overhangs);
   EXPECT_NEAR(o.slam.odometry.k_tilt_m2_per_rad, 0.05, 1e-12);
   EXPECT_NEAR(o.slam.odometry.tilt_deadband_rad, 0.5 * std::numbers::pi / 180.0, 1e-12);
-  EXPECT_NEAR(o.virtual_scan.farthest_band_sigmas, 3.0, 1e-12);
+  EXPECT_NEAR(o.virtual_scan.farthest_band_sigmas, 4.5, 1e-12);
   EXPECT_NEAR(o.virtual_scan.farthest_min_top_m, 1.7, 1e-12);
   EXPECT_EQ(o.min_observations, 4);
   EXPECT_EQ(o.virtual_scan.method, core::map2d::VirtualScanMethod::kNearest);

@@ -498,7 +498,7 @@ struct Map2dConfig {
   double sigma_range_m = 0.015;           // point noise: along the ray,
   double sigma_bearing_deg = 0.25;        // across it,
   double sigma_motion_m = 0.01;           // and the move compensation's residual
-  double farthest_band_sigmas = 5.0;      // farthest: the mean of the points within this many
+  double farthest_band_sigmas = 3.0;      // farthest: the mean of the points within this many
                                           // sigma_range_m of the farthest (0: the farthest alone)
   double farthest_min_top_m = 2.5;        // farthest: a surface ending lower, something beyond
                                           // it: an object (landmark, not a published wall)

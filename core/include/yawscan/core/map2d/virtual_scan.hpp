@@ -41,9 +41,9 @@ struct VirtualScanConfig {
   double sigma_motion_m = 0.01;  // residual of the move compensation, isotropic (1 sigma)
   // kFarthest: average the points within this many sigma_range_m of the farthest (0: the
   // farthest point alone, as the paper says, which sits 1.5-2.5 sigma behind the wall).
-  double farthest_band_sigmas = 5.0;
+  double farthest_band_sigmas = 3.0;
   // kFarthest: a line's farthest surface (its consecutive points within the band of the
-  // farthest's range, at least 3 sigma_range_m, at any height: a wall goes on to the ceiling)
+  // farthest's range, at least 5 sigma_range_m, at any height: a wall goes on to the ceiling)
   // that ends below this height (z up from the base origin) while the line saw something beyond
   // it (the ceiling, a wall behind) is an object standing free, not a wall: its point is marked
   // ScanPoint2::object. At most min_z_m: no check (the paper's rule).
