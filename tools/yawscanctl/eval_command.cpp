@@ -163,6 +163,7 @@ struct EvalMap2dOptions {
   std::string map;
   bool json = false;
   bool no_anchor = false;
+  bool no_occlusion = false;
   eval::Map2dEvalConfig config;
   double height_m = std::numeric_limits<double>::quiet_NaN();  // NaN: not given
   std::string svg;                                             // empty: no picture
@@ -188,7 +189,15 @@ int run_eval_map2d(const EvalMap2dOptions& o) {
 
   eval::Map2dEvalConfig config = o.config;
   config.anchor = !o.no_anchor;
-  if (std::isfinite(o.height_m)) config.scan_height_m = o.height_m;
+  config.occlusion = !o.no_occlusion;
+  if (std::isfinite(o.height_m)) {  // a horizontal scan sees at that one height
+    config.scan_height_m = o.height_m;
+    config.band_min_z_m = config.band_max_z_m = o.height_m;
+    config.band_heights = 1;
+  }
+  if (config.band_max_z_m < config.band_min_z_m) {
+    return fail("--band-max-z is below --band-min-z");
+  }
   const eval::Map2dEvaluator evaluator(std::move(*truth), config);
   auto e = evaluator.evaluate(*map);
   if (!e) return fail(o.map + ": " + e.error().message);
@@ -265,6 +274,19 @@ void add_eval_commands(CLI::App& app, Action& action) {
                 "the walls as cut at this height (a horizontal scan's): openings are gaps only "
                 "where open at it, walls not reaching it are left out (default: every wall, "
                 "every opening a gap)");
+  m->add_option("--band-min-z", map_opts.config.band_min_z_m,
+                "observability in 3D: the virtual scan's band starts this high above the base "
+                "(map2d.min_z_m)")
+      ->default_val(map_opts.config.band_min_z_m)
+      ->check(CLI::Range(-10.0, 100.0));
+  m->add_option("--band-max-z", map_opts.config.band_max_z_m,
+                "... and ends this high (map2d.max_z_m)")
+      ->default_val(map_opts.config.band_max_z_m)
+      ->check(CLI::Range(-10.0, 100.0));
+  m->add_flag("--no-occlusion", map_opts.no_occlusion,
+              "observability in plan against the walls only (default with world_mesh.ply: a "
+              "wall hidden at every height of the band by what stands before it is not "
+              "observable)");
   m->add_option("--svg", map_opts.svg,
                 "also draw the scoring here: observable wall covered (green) and not (red), map "
                 "segments (blue) with their spurious parts (orange), the true path");

@@ -13,10 +13,12 @@
 #include <functional>
 #include <initializer_list>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "yawscan/drivers/file_io.hpp"
 #include "yawscan/sim/world/ground_truth_files.hpp"
+#include "yawscan/sim/world/mesh.hpp"
 #include "yawscan/sim/world/world_loader.hpp"
 
 namespace yawscan::eval {
@@ -52,8 +54,10 @@ constexpr double kRoomInside = 2.0 * (3.9 + 2.9);
 core::MonoTime at_s(double s) { return core::mono_from_ns(std::llround(s * 1e9)); }
 
 // A trajectory through `poses` (x, y, yaw), one sample every 10 ms from t0_s, linear in between.
+// With a scanner height, the scanner stands that high above the base (x_m, y_m, z_m).
 Trajectory trajectory_through(const std::vector<Pose2>& poses, double t0_s = 100.0,
-                              double seconds_per_leg = 2.0) {
+                              double seconds_per_leg = 2.0,
+                              std::optional<double> scanner_height_m = std::nullopt) {
   std::vector<TrajectorySample> samples;
   const int per_leg = static_cast<int>(std::lround(seconds_per_leg / 0.01));
   for (std::size_t i = 0; i + 1 < poses.size(); ++i) {
@@ -69,6 +73,9 @@ Trajectory trajectory_through(const std::vector<Pose2>& poses, double t0_s = 100
       s.base.translation = {a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), 0.0};
       s.base.rotation = Eigen::Quaterniond(
           Eigen::AngleAxisd(a.yaw + f * (b.yaw - a.yaw), Eigen::Vector3d::UnitZ()));
+      if (scanner_height_m) {
+        s.scanner = s.base.translation + Eigen::Vector3d(0.0, 0.0, *scanner_height_m);
+      }
       samples.push_back(s);
     }
   }
@@ -352,6 +359,87 @@ TEST(Map2dEvalObservable, DrivingPastTheWallRevealsWhatWasBehindIt) {
   const Map2dEvaluator ev(truth);
   EXPECT_GT(ev.viewpoints(), 15u);
   EXPECT_NEAR(observable(ev, 1, Vector2d(0, -1)), 2.0, 1e-9);
+}
+
+// The room with a cabinet taller than the band (2.2 m) before the north wall's middle and a
+// 1 m sideboard before the south wall; the scanner 0.65 m above the base in the room's middle.
+const char* const kFurnishedRoom = R"(
+name: furnished
+walls:
+  - points: [[0, 0], [4, 0], [4, 3], [0, 3]]
+    closed: true
+    thickness: 0.1
+    height: 2.5
+boxes:
+  - {at: [2.0, 2.7], size: [1.0, 0.3, 2.4]}
+  - {at: [2.0, 0.3], size: [1.0, 0.4, 1.0]}
+)";
+
+struct FurnishedRoom {
+  Map2dTruth truth;
+  explicit FurnishedRoom(std::optional<double> scanner_height_m = 0.65) {
+    auto w = sim::world::load_world_text(kFurnishedRoom, "furnished.yaml");
+    EXPECT_TRUE(w) << w.error().message;
+    if (!w) return;
+    auto walls = parse_walls_json(sim::world::walls_json(*w), "walls.json");
+    EXPECT_TRUE(walls) << walls.error().message;
+    auto mesh = parse_world_mesh_ply(sim::world::world_mesh_ply(*w), "world_mesh.ply");
+    EXPECT_TRUE(mesh) << mesh.error().message;
+    if (!walls || !mesh) return;
+    truth.walls = *walls;
+    truth.mesh = mesh->triangles;
+    truth.trajectory =
+        trajectory_through({{2.0, 1.5, 0.0}, {2.0, 1.5, 0.0}}, 100.0, 2.0, scanner_height_m);
+  }
+};
+
+TEST(Map2dEvalObservable, AWallHiddenAtEveryHeightOfTheBandIsNotObservableOneOverALowerOneIs) {
+  const FurnishedRoom room;
+  const Map2dEvaluator ev(room.truth);
+  ASSERT_TRUE(ev.occlusion());
+  const Vector2d north_inside(0, -1), south_inside(0, 1);
+  // The cabinet's shadow on the north face (y 2.95) from (2, 1.5): at least its 1 m width, at
+  // most its front's (y 2.55) projection, 1.0 * 1.45 / 1.05 = 1.38 m.
+  const double north = observable(ev, 0, north_inside);
+  EXPECT_GT(north, 3.9 - 1.45) << north;
+  EXPECT_LT(north, 3.9 - 1.0) << north;
+  // Over the sideboard every line of sight to the south wall's band above ~1.2 m is free.
+  EXPECT_NEAR(observable(ev, 0, south_inside), 3.9, 1e-9);
+
+  // A map of every inside face: all of the band's observable wall covered; in plan, walls only,
+  // the hidden part counts as missed.
+  LineMap m = map_of(ev.faces(), Vector2d::Zero(), [](const WallFace& f) {
+    const Vector2d mid = 0.5 * (f.a + f.b);
+    return mid.x() > 0.0 && mid.x() < 4.0 && mid.y() > 0.0 && mid.y() < 3.0;
+  });
+  // ... but for the north face's hidden middle.
+  m.features.erase(std::remove_if(m.features.begin(), m.features.end(),
+                                  [](const MapFeature& f) { return f.frame.y > 2.9; }),
+                   m.features.end());
+  m.features.push_back(feature({0.05, 2.95}, {1.5, 2.95}));  // the cabinet's width missing: all
+  m.features.push_back(feature({2.5, 2.95}, {3.95, 2.95}));  // of it in the cabinet's shadow
+  m.path = {exact_pose(room.truth.trajectory, 100.0)};
+  auto e = ev.evaluate(m);
+  ASSERT_TRUE(e) << e.error().message;
+  EXPECT_TRUE(e->occlusion);
+  EXPECT_NEAR(e->observable_walls_only_length_m, kRoomInside, 1e-6);
+  EXPECT_NEAR(e->observable_length_m, kRoomInside - (3.9 - north), 1e-6);
+  EXPECT_NEAR(e->coverage, 1.0, 1e-9);
+  EXPECT_NEAR(e->coverage_walls_only, (kRoomInside - 1.0) / kRoomInside, 0.01);
+
+  // Off, or without the scanner's positions: in plan, walls only, as without a mesh.
+  Map2dEvalConfig off;
+  off.occlusion = false;
+  const FurnishedRoom unknown(std::nullopt);
+  for (const Map2dEvaluator& plan :
+       {Map2dEvaluator(room.truth, off), Map2dEvaluator(unknown.truth)}) {
+    EXPECT_FALSE(plan.occlusion());
+    EXPECT_NEAR(plan.observable_length_m(), kRoomInside, 1e-6);
+    auto p = plan.evaluate(m);
+    ASSERT_TRUE(p) << p.error().message;
+    EXPECT_NEAR(p->coverage, p->coverage_walls_only, 1e-12);
+    EXPECT_NEAR(p->coverage, (kRoomInside - 1.0) / kRoomInside, 0.01);
+  }
 }
 
 // ---- map scores --------------------------------------------------------------------------------
@@ -705,6 +793,25 @@ TEST_F(Map2dEvalTruthDir, ReadsWallsJsonAndTrajectoryCsv) {
   ASSERT_TRUE(truth) << truth.error().message;
   EXPECT_EQ(truth->walls.walls.size(), 1u);
   EXPECT_EQ(truth->trajectory.samples().size(), 2u);
+  EXPECT_FALSE(truth->trajectory.samples()[0].scanner.allFinite());  // no x_m, y_m, z_m
+  EXPECT_TRUE(truth->mesh.empty());                                  // no world_mesh.ply
+
+  // The scanner's columns and the world's mesh, when there, for occlusion.
+  write("trajectory.csv",
+        "t_s,mono_s,x_m,y_m,z_m,base_x_m,base_y_m,base_z_m,base_roll_rad,base_pitch_rad,"
+        "base_yaw_rad\n"
+        "0,50.0,1.1,1,0.65,1,1,0,0,0,0\n");
+  write("world_mesh.ply", sim::world::world_mesh_ply(*w));
+  truth = load_map2d_truth(dir_.string());
+  ASSERT_TRUE(truth) << truth.error().message;
+  ASSERT_EQ(truth->trajectory.samples().size(), 1u);
+  EXPECT_TRUE(truth->trajectory.samples()[0].scanner.isApprox(Eigen::Vector3d(1.1, 1, 0.65)));
+  EXPECT_FALSE(truth->mesh.empty());
+  write("world_mesh.ply", "ply\nformat binary_little_endian 1.0\nend_header\n");
+  truth = load_map2d_truth(dir_.string());
+  ASSERT_FALSE(truth);
+  EXPECT_NE(truth.error().message.find("world_mesh.ply"), std::string::npos)
+      << truth.error().message;
 }
 
 TEST_F(Map2dEvalTruthDir, RefusesMissingOrMalformedFilesNamingThem) {

@@ -552,6 +552,15 @@ core::Expected<Map2dTruth> load_map2d_truth(const std::string& dir) {
   auto trajectory = parse_trajectory_csv(*trajectory_text, trajectory_path);
   if (!trajectory) return tl::unexpected(trajectory.error());
   truth.trajectory = std::move(*trajectory);
+
+  const std::string mesh_path = dir + "/world_mesh.ply";
+  auto mesh_text = read_optional(mesh_path);
+  if (!mesh_text) return tl::unexpected(mesh_text.error());
+  if (*mesh_text) {
+    auto mesh = parse_world_mesh_ply(**mesh_text, mesh_path);
+    if (!mesh) return tl::unexpected(mesh.error());
+    truth.mesh = std::move(mesh->triangles);
+  }
   return truth;
 }
 
@@ -565,15 +574,39 @@ Map2dEvaluator::Map2dEvaluator(Map2dTruth truth, Map2dEvalConfig config)
   // Viewpoints: one every viewpoint_step_m of the true base path, the first and the last.
   const auto& samples = truth_.trajectory.samples();
   double travelled = 0.0;
+  bool scanner_known = true;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const Vector2d p = samples[i].base.translation.head<2>();
     if (i > 0) travelled += (p - samples[i - 1].base.translation.head<2>()).norm();
     if (viewpoints_.empty() || travelled >= config_.viewpoint_step_m || i + 1 == samples.size()) {
-      if (viewpoints_.empty() || (p - viewpoints_.back()).norm() > 0.0) viewpoints_.push_back(p);
+      if (viewpoints_.empty() || (p - viewpoints_.back()).norm() > 0.0) {
+        viewpoints_.push_back(p);
+        scanners_.push_back(samples[i].scanner);
+        base_z_.push_back(samples[i].base.translation.z());
+        scanner_known = scanner_known && samples[i].scanner.allFinite();
+      }
       travelled = 0.0;
     }
   }
   if (viewpoints_.empty()) return;
+
+  // In 3D within the band: the world's surfaces, once, in a hierarchy for the segment tests.
+  occlusion_ = config_.occlusion && !truth_.mesh.empty() && scanner_known &&
+               config_.band_heights > 0 && config_.band_max_z_m >= config_.band_min_z_m;
+  std::optional<SurfaceDistance> surfaces;
+  if (occlusion_) surfaces.emplace(truth_.mesh);
+  const int heights = std::max(config_.band_heights, 1);
+  const auto in_band_from = [&](std::size_t v, const Vector2d& s) {
+    for (int k = 0; k < heights; ++k) {
+      const double z = base_z_[v] + config_.band_min_z_m +
+                       (config_.band_max_z_m - config_.band_min_z_m) *
+                           ((static_cast<double>(k) + 0.5) / static_cast<double>(heights));
+      if (!surfaces->segment_hits(scanners_[v], {s.x(), s.y(), z}, config_.occlusion_margin_m)) {
+        return true;
+      }
+    }
+    return false;
+  };
 
   FaceGrid grid(faces_, 0.5);
   const double r2 = config_.max_range_m * config_.max_range_m;
@@ -583,7 +616,8 @@ Map2dEvaluator::Map2dEvaluator(Map2dTruth truth, Map2dEvalConfig config)
     const int n = bins(f.length(), config_.sample_step_m);
     const auto n_d = static_cast<double>(n);
     const double w = f.length() / n_d;
-    std::size_t last = 0;  // the viewpoint that saw the previous sample: likely to see this one
+    // The viewpoints that saw the previous sample (in plan; in the band): likely to see this one.
+    std::size_t last = 0, last_in_band = 0;
     for (int k = 0; k < n; ++k) {
       const Vector2d s = f.a + (f.b - f.a) * ((static_cast<double>(k) + 0.5) / n_d);
       const auto sees = [&](std::size_t v) {
@@ -599,7 +633,19 @@ Map2dEvaluator::Map2dEvaluator(Map2dTruth truth, Map2dEvalConfig config)
         }
       }
       if (!seen) continue;
-      observable_.push_back({s, w, fi});
+      bool in_band = true;
+      if (occlusion_) {
+        in_band = sees(last_in_band) && in_band_from(last_in_band, s);
+        for (std::size_t v = 0; v < viewpoints_.size() && !in_band; ++v) {
+          if (v != last_in_band && sees(v) && in_band_from(v, s)) {
+            in_band = true;
+            last_in_band = v;
+          }
+        }
+      }
+      observable_.push_back({s, w, fi, in_band});
+      observable_walls_only_m_ += w;
+      if (!in_band) continue;
       observable_m_[fi] += w;
       observable_total_m_ += w;
     }
@@ -665,6 +711,9 @@ core::Expected<Map2dEval> Map2dEvaluator::evaluate(const core::map2d::LineMap& m
 
   // Coverage.
   e.observable_length_m = observable_total_m_;
+  e.occlusion = occlusion_;
+  e.observable_walls_only_length_m = observable_walls_only_m_;
+  double covered_walls_only_m = 0.0;
   const double cos_tol = std::cos(config_.tolerance_deg * std::numbers::pi / 180.0);
   e.wall_samples.reserve(observable_.size());
   for (const Sample& s : observable_) {
@@ -677,10 +726,15 @@ core::Expected<Map2dEval> Map2dEvaluator::evaluate(const core::map2d::LineMap& m
       const double along = q.dot(l.d);
       return along >= l.s0 && along <= l.s1;
     });
+    if (covered) covered_walls_only_m += s.weight_m;
+    if (!s.in_band) continue;
     if (covered) e.covered_length_m += s.weight_m;
     e.wall_samples.push_back({s.p, covered});
   }
   e.coverage = e.observable_length_m > 0.0 ? e.covered_length_m / e.observable_length_m : 0.0;
+  e.coverage_walls_only = e.observable_walls_only_length_m > 0.0
+                              ? covered_walls_only_m / e.observable_walls_only_length_m
+                              : 0.0;
 
   // Spurious length.
   const double cos_spurious = std::cos(config_.spurious_tolerance_deg * std::numbers::pi / 180.0);
@@ -764,6 +818,10 @@ std::vector<Map2dReportItem> map2d_report(const Map2dEval& e) {
   number("observable_length_m", e.observable_length_m);
   number("covered_length_m", e.covered_length_m);
   number("coverage", when(e.observable_length_m > 0.0, e.coverage));
+  r.push_back({"occlusion", e.occlusion});
+  number("observable_walls_only_length_m", e.observable_walls_only_length_m);
+  number("coverage_walls_only",
+         when(e.observable_walls_only_length_m > 0.0, e.coverage_walls_only));
   number("spurious_length_m", e.spurious_length_m);
   number("spurious", when(e.map_length_m > 0.0, e.spurious));
   const DistanceStats& ep = e.endpoint_errors;

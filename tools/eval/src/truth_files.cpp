@@ -346,9 +346,11 @@ core::Expected<TruthMesh> parse_world_mesh_ply(std::string_view text,
 namespace {
 
 // The header line: the index of every wanted column, or an error naming the first missing one.
-core::Expected<std::vector<std::size_t>> csv_columns(Lines& lines, const std::string& name,
-                                                     std::initializer_list<const char*> wanted,
-                                                     std::size_t& columns) {
+// The header's index of every wanted column (an error when one is missing), then of every
+// optional one (npos when missing).
+core::Expected<std::vector<std::size_t>> csv_columns(
+    Lines& lines, const std::string& name, std::initializer_list<const char*> wanted,
+    std::size_t& columns, std::initializer_list<const char*> optional = {}) {
   std::string_view line;
   if (!lines.next(line) || is_blank(line)) {
     return parse_error(name, 1, "expected the header line, found nothing");
@@ -363,6 +365,10 @@ core::Expected<std::vector<std::size_t>> csv_columns(Lines& lines, const std::st
       return parse_error(name, 1, std::string("the header has no column '") + c + "'");
     }
     at.push_back(static_cast<std::size_t>(it - h.begin()));
+  }
+  for (const char* c : optional) {
+    const auto it = std::find(h.begin(), h.end(), std::string_view(c));
+    at.push_back(it == h.end() ? std::string_view::npos : static_cast<std::size_t>(it - h.begin()));
   }
   return at;
 }
@@ -418,11 +424,23 @@ core::Expected<Trajectory> parse_trajectory_csv(std::string_view text,
   auto at = csv_columns(lines, name,
                         {"t_s", "mono_s", "base_x_m", "base_y_m", "base_z_m", "base_roll_rad",
                          "base_pitch_rad", "base_yaw_rad"},
-                        columns);
+                        columns, {"x_m", "y_m", "z_m"});
   if (!at) return tl::unexpected(at.error());
-  static constexpr const char* kNames[] = {
-      "t_s",      "mono_s",        "base_x_m",       "base_y_m",
-      "base_z_m", "base_roll_rad", "base_pitch_rad", "base_yaw_rad"};
+  static constexpr const char* kNames[] = {"t_s",
+                                           "mono_s",
+                                           "base_x_m",
+                                           "base_y_m",
+                                           "base_z_m",
+                                           "base_roll_rad",
+                                           "base_pitch_rad",
+                                           "base_yaw_rad",
+                                           "x_m",
+                                           "y_m",
+                                           "z_m"};
+  const bool has_scanner = (*at)[8] != std::string_view::npos &&
+                           (*at)[9] != std::string_view::npos &&
+                           (*at)[10] != std::string_view::npos;
+  const std::size_t parsed = has_scanner ? 11 : 8;
   std::vector<TrajectorySample> samples;
   samples.reserve(std::min<std::size_t>(count_lines(text), text.size() / 16 + 1));
   std::string_view line;
@@ -435,8 +453,8 @@ core::Expected<Trajectory> parse_trajectory_csv(std::string_view text,
                          "the header has " + std::to_string(columns) + " columns, this row " +
                              std::to_string(f.size()));
     }
-    double v[8];
-    for (std::size_t c = 0; c < 8; ++c) {
+    double v[11];
+    for (std::size_t c = 0; c < parsed; ++c) {
       const auto d = to_double(f[(*at)[c]]);
       if (!d) {
         return parse_error(
@@ -462,6 +480,7 @@ core::Expected<Trajectory> parse_trajectory_csv(std::string_view text,
                        Eigen::AngleAxisd(v[6], Eigen::Vector3d::UnitY()) *
                        Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitX()))
                           .normalized();
+    if (has_scanner) s.scanner = {v[8], v[9], v[10]};
     samples.push_back(s);
   }
   return Trajectory(std::move(samples));
@@ -526,9 +545,6 @@ core::Expected<People> parse_people_csv(std::string_view text, const std::string
 
 // --- the folder -----------------------------------------------------------------------------
 
-namespace {
-
-// The file's text; nullopt when it does not exist (only for the optional files).
 core::Expected<std::optional<std::string>> read_optional(const std::string& path) {
   auto text = drivers::read_file(path);
   if (!text) {
@@ -537,8 +553,6 @@ core::Expected<std::optional<std::string>> read_optional(const std::string& path
   }
   return std::optional<std::string>(std::move(*text));
 }
-
-}  // namespace
 
 core::Expected<GroundTruth> load_ground_truth(const std::string& dir) {
   GroundTruth truth;

@@ -16,8 +16,16 @@
 //   `sample_step_m` (the centres of equal bins, each standing for its bin's length). A sample is
 //   observable when, from one of the true base positions (trajectory.csv, one every
 //   `viewpoint_step_m` of travel, the first and the last), it lies on the face's front side,
-//   within `max_range_m`, and the straight 2D line to it crosses no wall face (walls occlude,
-//   furniture and people do not: a virtual scan sees past them).
+//   within `max_range_m`, and the straight 2D line to it crosses no wall face (walls occlude;
+//   furniture and people do not in plan: a virtual scan sees past them). With the world's mesh
+//   (world_mesh.ply) and the scanner's true positions (trajectory.csv x_m, y_m, z_m), and
+//   `occlusion` on, such a viewpoint must also see the sample in 3D within the virtual scan's
+//   band: the segment from the scanner to the face at one of `band_heights` heights evenly in
+//   [`band_min_z_m`, `band_max_z_m`] above the base crosses no surface of the world (shortened by
+//   `occlusion_margin_m` at the face). A wall hidden at every height of the band (behind shelves
+//   as tall as the band, in a room seen only through a door's gap) is not observable by any
+//   virtual scan. The walls-only figures are kept (`observable_walls_only_length_m`,
+//   `coverage_walls_only`).
 // * coverage: the observable length whose samples lie within `tolerance_m` (perpendicular) of a
 //   map segment at most `tolerance_deg` off the face's direction and whose extent covers the
 //   sample's projection, over the observable length.
@@ -113,10 +121,11 @@ std::vector<WallFace> wall_faces(const TrueWalls& walls, const WallFaceOptions& 
 struct Map2dTruth {
   TrueWalls walls;
   Trajectory trajectory;
+  std::vector<Triangle> mesh;  // the world's surfaces (empty: occlusion in plan by walls only)
 };
 
 // DIR/walls.json and DIR/trajectory.csv, both required (kNotFound / kPermission / kIo when one
-// cannot be read, kParse "PATH...: reason" when it is malformed).
+// cannot be read, kParse "PATH...: reason" when it is malformed); DIR/world_mesh.ply when there.
 core::Expected<Map2dTruth> load_map2d_truth(const std::string& dir);
 
 // ---- scoring -----------------------------------------------------------------------------------
@@ -135,6 +144,13 @@ struct Map2dEvalConfig {
   double endpoint_radius_m = 0.3;
   std::optional<double> scan_height_m;  // see WallFaceOptions
   bool anchor = true;
+  // Observability in 3D within the virtual scan's band (top of this file; map2d.min_z_m and
+  // map2d.max_z_m, above the base origin).
+  bool occlusion = true;
+  double band_min_z_m = 0.3;
+  double band_max_z_m = 2.2;
+  int band_heights = 8;
+  double occlusion_margin_m = 0.05;
 };
 
 // One estimate of the path (the SLAM's or odometry's) against the truth.
@@ -150,7 +166,10 @@ struct Map2dEval {
   double map_length_m = 0.0;
   double observable_length_m = 0.0;
   double covered_length_m = 0.0;
-  double coverage = 0.0;  // covered / observable; 0 when nothing is observable
+  double coverage = 0.0;   // covered / observable; 0 when nothing is observable
+  bool occlusion = false;  // observability in 3D within the band (else in plan, walls only)
+  double observable_walls_only_length_m = 0.0;  // in plan, walls only (= observable without)
+  double coverage_walls_only = 0.0;
   double spurious_length_m = 0.0;
   double spurious = 0.0;          // spurious / map length; 0 for an empty map
   std::size_t endpoints = 0;      // 2 per feature
@@ -208,6 +227,7 @@ class Map2dEvaluator {
   double observable_length_m() const { return observable_total_m_; }
   double observable_length_m(std::size_t face) const { return observable_m_.at(face); }
   std::size_t viewpoints() const { return viewpoints_.size(); }
+  bool occlusion() const { return occlusion_; }  // in 3D within the band (mesh and scanner known)
   const Map2dEvalConfig& config() const { return config_; }
   const Map2dTruth& truth() const { return truth_; }
 
@@ -216,6 +236,7 @@ class Map2dEvaluator {
     Eigen::Vector2d p;
     double weight_m;
     std::size_t face;
+    bool in_band = true;  // observable in 3D within the band too (always, without occlusion)
   };
 
   Map2dEvalConfig config_;
@@ -223,9 +244,13 @@ class Map2dEvaluator {
   std::vector<WallFace> faces_;           // at the scan height: coverage, occlusion, corners
   std::vector<WallFace> spurious_faces_;  // windows closed
   std::vector<Eigen::Vector2d> viewpoints_;
-  std::vector<Sample> observable_;    // the observable samples of faces_
-  std::vector<double> observable_m_;  // per face
-  double observable_total_m_ = 0.0;
+  std::vector<Eigen::Vector3d> scanners_;  // per viewpoint: the scanner, for occlusion
+  std::vector<double> base_z_;             // per viewpoint: the base's height
+  bool occlusion_ = false;
+  std::vector<Sample> observable_;    // the samples of faces_ observable in plan (walls only)
+  std::vector<double> observable_m_;  // per face, in band
+  double observable_total_m_ = 0.0;   // in band
+  double observable_walls_only_m_ = 0.0;
 };
 
 }  // namespace yawscan::eval

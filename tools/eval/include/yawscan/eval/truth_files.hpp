@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -21,6 +22,10 @@ namespace yawscan::eval {
 
 // Simulated time: seconds since the simulation started (trajectory.csv's and people.csv's t_s).
 using SimTime = std::chrono::duration<double>;
+
+// A truth file's text; nullopt when it does not exist (for the optional ones), an error when it
+// cannot be read.
+core::Expected<std::optional<std::string>> read_optional(const std::string& path);
 
 // world_mesh.ply: triangles (polygons are split into fans) with their material and object ids.
 struct TruthMesh {
@@ -40,6 +45,9 @@ struct TrajectorySample {
   core::MonoTime time{};   // mono_s
   SimTime t{};             // t_s
   core::StampedPose base;  // base_x_m .. base_yaw_rad, R = Rz(yaw) Ry(pitch) Rx(roll)
+  // x_m, y_m, z_m: the scanner's (the scanDrive's, its mounts and angle applied); NaN when the
+  // file has no such columns.
+  Eigen::Vector3d scanner = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 // trajectory.csv: the true base pose over the run, by CLOCK_MONOTONIC time.
