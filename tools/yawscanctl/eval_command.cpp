@@ -182,7 +182,7 @@ int run_eval_map2d(const EvalMap2dOptions& o) {
     std::fprintf(stderr, "yawscanctl eval map2d: %s\n", why.c_str());
     return kFailure;
   };
-  auto truth = eval::load_map2d_truth(o.truth);
+  auto truth = eval::load_map2d_truth(o.truth, !o.no_occlusion);
   if (!truth) return fail(truth.error().message);
   auto map = load_line_map(o.map);
   if (!map) return fail(map.error().message);
@@ -195,8 +195,8 @@ int run_eval_map2d(const EvalMap2dOptions& o) {
     config.band_min_z_m = config.band_max_z_m = o.height_m;
     config.band_heights = 1;
   }
-  if (config.band_max_z_m < config.band_min_z_m) {
-    return fail("--band-max-z is below --band-min-z");
+  if (!(config.band_max_z_m >= config.band_min_z_m)) {  // NaN too
+    return fail("--band-max-z must be a number at least --band-min-z");
   }
   const eval::Map2dEvaluator evaluator(std::move(*truth), config);
   auto e = evaluator.evaluate(*map);
@@ -273,7 +273,8 @@ void add_eval_commands(CLI::App& app, Action& action) {
   m->add_option("--height-m", map_opts.height_m,
                 "the walls as cut at this height (a horizontal scan's): openings are gaps only "
                 "where open at it, walls not reaching it are left out (default: every wall, "
-                "every opening a gap)");
+                "every opening a gap); the band for occlusion is then this one height above the "
+                "base (over --band-min-z and --band-max-z)");
   m->add_option("--band-min-z", map_opts.config.band_min_z_m,
                 "observability in 3D: the virtual scan's band starts this high above the base "
                 "(map2d.min_z_m)")

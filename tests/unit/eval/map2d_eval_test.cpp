@@ -361,8 +361,9 @@ TEST(Map2dEvalObservable, DrivingPastTheWallRevealsWhatWasBehindIt) {
   EXPECT_NEAR(observable(ev, 1, Vector2d(0, -1)), 2.0, 1e-9);
 }
 
-// The room with a cabinet taller than the band (2.2 m) before the north wall's middle and a
-// 1 m sideboard before the south wall; the scanner 0.65 m above the base in the room's middle.
+// The room with a cabinet taller than the band (2.2 m) before the north wall's middle, a 1 m
+// sideboard before the south wall and a box hanging from 1.0 to 2.4 m before the east wall; the
+// scanner 0.65 m above the base in the room's middle.
 const char* const kFurnishedRoom = R"(
 name: furnished
 walls:
@@ -373,11 +374,13 @@ walls:
 boxes:
   - {at: [2.0, 2.7], size: [1.0, 0.3, 2.4]}
   - {at: [2.0, 0.3], size: [1.0, 0.4, 1.0]}
+  - {at: [3.6, 1.5], size: [0.3, 1.0, 1.4], base_z: 1.0}
 )";
 
 struct FurnishedRoom {
   Map2dTruth truth;
-  explicit FurnishedRoom(std::optional<double> scanner_height_m = 0.65) {
+  explicit FurnishedRoom(std::optional<double> scanner_height_m = 0.65,
+                         const std::vector<Pose2>& path = {{2.0, 1.5, 0.0}, {2.0, 1.5, 0.0}}) {
     auto w = sim::world::load_world_text(kFurnishedRoom, "furnished.yaml");
     EXPECT_TRUE(w) << w.error().message;
     if (!w) return;
@@ -388,8 +391,7 @@ struct FurnishedRoom {
     if (!walls || !mesh) return;
     truth.walls = *walls;
     truth.mesh = mesh->triangles;
-    truth.trajectory =
-        trajectory_through({{2.0, 1.5, 0.0}, {2.0, 1.5, 0.0}}, 100.0, 2.0, scanner_height_m);
+    truth.trajectory = trajectory_through(path, 100.0, 2.0, scanner_height_m);
   }
 };
 
@@ -398,13 +400,22 @@ TEST(Map2dEvalObservable, AWallHiddenAtEveryHeightOfTheBandIsNotObservableOneOve
   const Map2dEvaluator ev(room.truth);
   ASSERT_TRUE(ev.occlusion());
   const Vector2d north_inside(0, -1), south_inside(0, 1);
-  // The cabinet's shadow on the north face (y 2.95) from (2, 1.5): at least its 1 m width, at
-  // most its front's (y 2.55) projection, 1.0 * 1.45 / 1.05 = 1.38 m.
+  // The cabinet's shadow on the north face (y 2.95) from (2, 1.5): its front (y 2.55) projected,
+  // 1.0 * 1.45 / 1.05 = 1.38 m.
   const double north = observable(ev, 0, north_inside);
-  EXPECT_GT(north, 3.9 - 1.45) << north;
-  EXPECT_LT(north, 3.9 - 1.0) << north;
-  // Over the sideboard every line of sight to the south wall's band above ~1.2 m is free.
+  EXPECT_NEAR(north, 3.9 - 1.381, 0.06);
+  // Over the sideboard every line of sight to the south wall's band above ~1.2 m is free; under
+  // the hanging box those to the east wall's band below ~1 m.
   EXPECT_NEAR(observable(ev, 0, south_inside), 3.9, 1e-9);
+  EXPECT_NEAR(observable(ev, 0, Vector2d(-1, 0)), 2.9, 1e-9);
+
+  // Driving to (0.5, 1.5) sees behind the cabinet's west part: hidden from every viewpoint is
+  // only x 1.57 (past its back west corner from 0.5: 0.5 + 1.0 * 1.45 / 1.35) to 2.69 (past its
+  // front east corner from 2).
+  const FurnishedRoom driven(0.65, {{2.0, 1.5, 0.0}, {0.5, 1.5, 0.0}});
+  const Map2dEvaluator ev_driven(driven.truth);
+  EXPECT_GT(ev_driven.viewpoints(), 5u);
+  EXPECT_NEAR(observable(ev_driven, 0, north_inside), 3.9 - (2.69 - 1.574), 0.06);
 
   // A map of every inside face: all of the band's observable wall covered; in plan, walls only,
   // the hidden part counts as missed.
@@ -811,6 +822,18 @@ TEST_F(Map2dEvalTruthDir, ReadsWallsJsonAndTrajectoryCsv) {
   truth = load_map2d_truth(dir_.string());
   ASSERT_FALSE(truth);
   EXPECT_NE(truth.error().message.find("world_mesh.ply"), std::string::npos)
+      << truth.error().message;
+  truth = load_map2d_truth(dir_.string(), false);  // not read when occlusion is off
+  ASSERT_TRUE(truth) << truth.error().message;
+  EXPECT_TRUE(truth->mesh.empty());
+  // Some of the scanner's columns but not all: the file is malformed.
+  write("trajectory.csv",
+        "t_s,mono_s,x_m,y_m,base_x_m,base_y_m,base_z_m,base_roll_rad,base_pitch_rad,"
+        "base_yaw_rad\n"
+        "0,50.0,1.1,1,1,1,0,0,0,0\n");
+  truth = load_map2d_truth(dir_.string(), false);
+  ASSERT_FALSE(truth);
+  EXPECT_NE(truth.error().message.find("trajectory.csv:1"), std::string::npos)
       << truth.error().message;
 }
 

@@ -537,7 +537,7 @@ std::vector<WallFace> wall_faces(const TrueWalls& walls, const WallFaceOptions& 
   return faces;
 }
 
-core::Expected<Map2dTruth> load_map2d_truth(const std::string& dir) {
+core::Expected<Map2dTruth> load_map2d_truth(const std::string& dir, bool with_mesh) {
   Map2dTruth truth;
   const std::string walls_path = dir + "/walls.json";
   auto walls_text = drivers::read_file(walls_path);
@@ -553,6 +553,7 @@ core::Expected<Map2dTruth> load_map2d_truth(const std::string& dir) {
   if (!trajectory) return tl::unexpected(trajectory.error());
   truth.trajectory = std::move(*trajectory);
 
+  if (!with_mesh) return truth;
   const std::string mesh_path = dir + "/world_mesh.ply";
   auto mesh_text = read_optional(mesh_path);
   if (!mesh_text) return tl::unexpected(mesh_text.error());
@@ -592,15 +593,21 @@ Map2dEvaluator::Map2dEvaluator(Map2dTruth truth, Map2dEvalConfig config)
 
   // In 3D within the band: the world's surfaces, once, in a hierarchy for the segment tests.
   occlusion_ = config_.occlusion && !truth_.mesh.empty() && scanner_known &&
-               config_.band_heights > 0 && config_.band_max_z_m >= config_.band_min_z_m;
+               config_.band_heights > 0 && std::isfinite(config_.band_min_z_m) &&
+               std::isfinite(config_.band_max_z_m) && config_.band_max_z_m >= config_.band_min_z_m;
   std::optional<SurfaceDistance> surfaces;
   if (occlusion_) surfaces.emplace(truth_.mesh);
   const int heights = std::max(config_.band_heights, 1);
-  const auto in_band_from = [&](std::size_t v, const Vector2d& s) {
+  // From viewpoint v, face `wall`'s sample s at `heights` heights evenly from the band's bottom to
+  // its top (both included), the band cut to the wall's own height.
+  const auto in_band_from = [&](std::size_t v, const Vector2d& s, const TrueWall& wall) {
+    const double lo = std::max(base_z_[v] + config_.band_min_z_m, wall.base_z_m);
+    const double hi = std::min(base_z_[v] + config_.band_max_z_m, wall.base_z_m + wall.height_m);
+    if (!(hi >= lo)) return false;
     for (int k = 0; k < heights; ++k) {
-      const double z = base_z_[v] + config_.band_min_z_m +
-                       (config_.band_max_z_m - config_.band_min_z_m) *
-                           ((static_cast<double>(k) + 0.5) / static_cast<double>(heights));
+      const double z =
+          heights == 1 ? 0.5 * (lo + hi)
+                       : lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(heights - 1);
       if (!surfaces->segment_hits(scanners_[v], {s.x(), s.y(), z}, config_.occlusion_margin_m)) {
         return true;
       }
@@ -635,9 +642,10 @@ Map2dEvaluator::Map2dEvaluator(Map2dTruth truth, Map2dEvalConfig config)
       if (!seen) continue;
       bool in_band = true;
       if (occlusion_) {
-        in_band = sees(last_in_band) && in_band_from(last_in_band, s);
+        const TrueWall& wall = truth_.walls.walls.at(f.wall);
+        in_band = sees(last_in_band) && in_band_from(last_in_band, s, wall);
         for (std::size_t v = 0; v < viewpoints_.size() && !in_band; ++v) {
-          if (v != last_in_band && sees(v) && in_band_from(v, s)) {
+          if (v != last_in_band && sees(v) && in_band_from(v, s, wall)) {
             in_band = true;
             last_in_band = v;
           }

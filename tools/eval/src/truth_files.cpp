@@ -437,9 +437,11 @@ core::Expected<Trajectory> parse_trajectory_csv(std::string_view text,
                                            "x_m",
                                            "y_m",
                                            "z_m"};
-  const bool has_scanner = (*at)[8] != std::string_view::npos &&
-                           (*at)[9] != std::string_view::npos &&
-                           (*at)[10] != std::string_view::npos;
+  const auto has = [&](std::size_t c) { return (*at)[c] != std::string_view::npos; };
+  const bool has_scanner = has(8) && has(9) && has(10);
+  if (!has_scanner && (has(8) || has(9) || has(10))) {
+    return parse_error(name, 1, "the header has some of x_m, y_m, z_m but not all three");
+  }
   const std::size_t parsed = has_scanner ? 11 : 8;
   std::vector<TrajectorySample> samples;
   samples.reserve(std::min<std::size_t>(count_lines(text), text.size() / 16 + 1));

@@ -20,10 +20,11 @@
 //   furniture and people do not in plan: a virtual scan sees past them). With the world's mesh
 //   (world_mesh.ply) and the scanner's true positions (trajectory.csv x_m, y_m, z_m), and
 //   `occlusion` on, such a viewpoint must also see the sample in 3D within the virtual scan's
-//   band: the segment from the scanner to the face at one of `band_heights` heights evenly in
-//   [`band_min_z_m`, `band_max_z_m`] above the base crosses no surface of the world (shortened by
-//   `occlusion_margin_m` at the face). A wall hidden at every height of the band (behind shelves
-//   as tall as the band, in a room seen only through a door's gap) is not observable by any
+//   band: the segment from the scanner to the face at one of `band_heights` heights evenly from
+//   `band_min_z_m` to `band_max_z_m` above the base (both included; cut to the wall's own height)
+//   crosses no surface of the world's mesh (shortened by `occlusion_margin_m` at the face; the
+//   mesh has no people: they never hide a wall). A wall hidden at every height of the band (behind
+//   shelves as tall as the band, in a room seen only through a door's gap) is not observable by any
 //   virtual scan. The walls-only figures are kept (`observable_walls_only_length_m`,
 //   `coverage_walls_only`).
 // * coverage: the observable length whose samples lie within `tolerance_m` (perpendicular) of a
@@ -125,8 +126,9 @@ struct Map2dTruth {
 };
 
 // DIR/walls.json and DIR/trajectory.csv, both required (kNotFound / kPermission / kIo when one
-// cannot be read, kParse "PATH...: reason" when it is malformed); DIR/world_mesh.ply when there.
-core::Expected<Map2dTruth> load_map2d_truth(const std::string& dir);
+// cannot be read, kParse "PATH...: reason" when it is malformed); DIR/world_mesh.ply when there
+// and `with_mesh` (for occlusion; a malformed one is an error too).
+core::Expected<Map2dTruth> load_map2d_truth(const std::string& dir, bool with_mesh = true);
 
 // ---- scoring -----------------------------------------------------------------------------------
 
