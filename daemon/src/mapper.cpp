@@ -142,6 +142,7 @@ nlohmann::json Mapper::status() const {
       {"matched", map.matched},
       {"added", map.added},
       {"rejected", map.rejected},
+      {"replaced", map.replaced},
       {"pose", pose},
       {"last_step",
        {{"scan", last_step_.scan},

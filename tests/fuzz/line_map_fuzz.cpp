@@ -47,7 +47,8 @@ void check_same(const LineMapFile& a, const LineMapFile& b) {
           same(x.odometry, y.odometry) && same(x.cov, y.cov));
   }
   check(a.map.observations == b.map.observations && a.map.matched == b.map.matched &&
-        a.map.added == b.map.added && a.map.rejected == b.map.rejected);
+        a.map.added == b.map.added && a.map.rejected == b.map.rejected &&
+        a.map.replaced == b.map.replaced);
   check(a.meta.source == b.meta.source && a.meta.virtual_scan == b.meta.virtual_scan &&
         same(a.meta.duration_s, b.meta.duration_s) && a.meta.scans == b.meta.scans &&
         a.meta.notes == b.meta.notes);

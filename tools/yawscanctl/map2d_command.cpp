@@ -303,6 +303,7 @@ int run_map2d(const Map2dArgs& a) {
   report["matched"] = map.matched;
   report["added"] = map.added;
   report["rejected"] = map.rejected;
+  report["replaced"] = map.replaced;
   if (!a.out.empty()) {
     drivers::map2d::LineMapMeta meta;
     meta.source = a.carmen.empty() ? a.session : a.carmen;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include <Eigen/Cholesky>
@@ -401,6 +402,27 @@ void LineSlam::add_feature(const ObservedLine& obs) {
   predicted_.emplace_back();
 }
 
+bool LineSlam::can_add(const ObservedLine& obs) const {
+  return obs.length() >= config_.min_new_length_m && obs.points >= config_.min_new_points;
+}
+
+void LineSlam::remove_feature(std::size_t k) {
+  // Marginalising a feature out of a Gaussian drops its rows and columns. Of the lower triangle:
+  // the rows below it move up by two, their columns right of it left by two.
+  const auto i = 3 + 2 * static_cast<Eigen::Index>(k);
+  const Eigen::Index below = dim_ - i - 2;
+  if (below > 0) {
+    p_.block(i, 0, below, i) = p_.block(i + 2, 0, below, i).eval();
+    p_.block(i, i, below, below) = p_.block(i + 2, i + 2, below, below).eval();
+  }
+  dim_ -= 2;
+  p_.block(dim_, 0, 2, dim_ + 2).setZero();
+  frames_.erase(frames_.begin() + static_cast<std::ptrdiff_t>(k));
+  map_.features.erase(map_.features.begin() + static_cast<std::ptrdiff_t>(k));
+  predicted_.erase(predicted_.begin() + static_cast<std::ptrdiff_t>(k));
+  ++map_.replaced;
+}
+
 void LineSlam::publish() {
   // The features in the world: A ⊕ F, (d_y, d_yaw) = B Ad(F⁻¹) d_A + p_F. The kept cosines and
   // sines are refreshed from the headings (no drift).
@@ -468,12 +490,21 @@ LineSlam::StepReport LineSlam::observe(std::uint64_t scan, MonoTime time,
     report.nis += pick.d2;
   }
   // What is left had no compatible, overlapping feature. Just outside the gate: ambiguous, so
-  // rejected; otherwise a new feature if long enough and well supported, or rejected. (All are
+  // rejected — unless the feature there was seen once only and is shorter: that one sighting
+  // gave the robot no information, so it is removed exactly, and the longer sighting becomes the
+  // feature. Otherwise a new feature if long enough and well supported, or rejected. (All are
   // judged against the map before this scan's new features.)
+  replaced_.clear();
   for (std::size_t o = 0; o < obs_.size(); ++o) {
     if (!pending_obs_[o]) continue;
     const Candidate c = associate(o, std::max(config_.ambiguity_chi2, config_.gate_chi2));
     if (c.feature < 0) continue;
+    const MapFeature& seen = map_.features[static_cast<std::size_t>(c.feature)];
+    if (config_.replace_single_sightings && seen.observations == 1 &&
+        obs_[o].length() > seen.length() && can_add(obs_[o])) {
+      replaced_.push_back(c.feature);
+      continue;  // added below, as new
+    }
     pending_obs_[o] = 0;
     Assignment& a = assignments_[o];
     a.outcome = Outcome::kAmbiguous;
@@ -483,11 +514,14 @@ LineSlam::StepReport LineSlam::observe(std::uint64_t scan, MonoTime time,
     ++report.ambiguous;
     ++report.rejected;
   }
+  std::sort(replaced_.begin(), replaced_.end(), std::greater<>());
+  replaced_.erase(std::unique(replaced_.begin(), replaced_.end()), replaced_.end());
+  for (const int k : replaced_) remove_feature(static_cast<std::size_t>(k));
+  report.replaced = static_cast<int>(replaced_.size());
   for (std::size_t o = 0; o < obs_.size(); ++o) {
     if (assignments_[o].outcome != Outcome::kRejected) continue;
     const ObservedLine& obs = obs_[o];
-    if (pending_obs_[o] && obs.length() >= config_.min_new_length_m &&
-        obs.points >= config_.min_new_points) {
+    if (pending_obs_[o] && can_add(obs)) {
       add_feature(obs);
       assignments_[o].outcome = Outcome::kAdded;
       assignments_[o].feature_id = map_.features.back().id;

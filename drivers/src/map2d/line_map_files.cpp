@@ -599,6 +599,8 @@ std::string line_map_json(const LineMap& map, const LineMapMeta& meta) {
   put_int(out, map.added);
   out += ", \"rejected\": ";
   put_int(out, map.rejected);
+  out += ", \"replaced\": ";
+  put_int(out, map.replaced);
   out += "},\n  \"features\": [";
   for (std::size_t i = 0; i < map.features.size(); ++i) {
     const MapFeature& f = map.features[i];
@@ -703,7 +705,9 @@ core::Expected<LineMapFile> parse_line_map_json(std::string_view text,
         !rd.count(*counts, "counts", "observations", map.observations) ||
         !rd.count(*counts, "counts", "matched", map.matched) ||
         !rd.count(*counts, "counts", "added", map.added) ||
-        !rd.count(*counts, "counts", "rejected", map.rejected)) {
+        !rd.count(*counts, "counts", "rejected", map.rejected) ||
+        (counts->contains("replaced") &&  // absent from maps written before it was counted
+         !rd.count(*counts, "counts", "replaced", map.replaced))) {
       return tl::unexpected(rd.error());
     }
     if (n_features != features->size()) {

@@ -596,6 +596,66 @@ TEST(LineSlam, JustOutsideTheGateIsAmbiguousNotANewFeature) {
   EXPECT_EQ(slam.map().features.size(), 3u);
 }
 
+TEST(LineSlam, ALongerSightingReplacesAFeatureSeenOnceJustOutsideItsGate) {
+  // A glimpse of the front wall, 0.8 m of it 5.5 cm off, became a feature; the next scan sees
+  // the wall whole, just outside that feature's gate. Seen once, the glimpse gave the robot no
+  // information: it is removed exactly (the state is that of a filter that never had it) and the
+  // whole wall becomes the feature. Without the rule the wall stays ambiguous, turned away on
+  // every scan; a feature seen twice is not replaced.
+  struct Run {
+    LineSlam::StepReport rep;
+    std::vector<LineSlam::Assignment> as;
+    LineSlam slam;
+  };
+  auto run = [](bool replace, int glimpses) {
+    LineSlamConfig config;
+    config.replace_single_sightings = replace;
+    Run r{{}, {}, LineSlam(config)};
+    r.slam.predict_to({});
+    for (int i = 0; i < std::max(glimpses, 1); ++i) {
+      std::vector<LineSegment> scan;  // the glimpse first: the map's first feature
+      if (i < glimpses) scan.push_back(segment_between({-0.4, 2.055}, {0.4, 2.055}, 12));
+      scan.push_back(segment_between({4, -2}, {4, 1}, 60));
+      r.slam.observe(static_cast<std::uint64_t>(i), {}, scan);
+    }
+    const LineSegment whole[] = {segment_between({4, -2}, {4, 1}, 60),
+                                 segment_between({-3, 2}, {3, 2}, 60)};
+    r.rep = r.slam.observe(9, {}, whole);
+    const auto as = r.slam.last_assignments();
+    r.as.assign(as.begin(), as.end());
+    return r;
+  };
+  const Run never = run(true, 0);
+  ASSERT_EQ(never.rep.added, 1);
+  const Run replaced = run(true, 1);
+  EXPECT_EQ(replaced.rep.matched, 1);
+  EXPECT_EQ(replaced.rep.replaced, 1);
+  EXPECT_EQ(replaced.rep.added, 1);
+  EXPECT_EQ(replaced.rep.rejected, 0);
+  EXPECT_EQ(replaced.as[1].outcome, LineSlam::Outcome::kAdded);
+  const LineMap& map = replaced.slam.map();
+  ASSERT_EQ(map.features.size(), 2u);
+  EXPECT_EQ(map.replaced, 1u);
+  EXPECT_NEAR(map.features[1].frame.y, 2.0, 1e-9);
+  EXPECT_NEAR(map.features[1].length(), 6.0, 1e-9);
+  EXPECT_EQ(map.features[1].observations, 1);
+  const Eigen::MatrixXd p = replaced.slam.covariance();
+  ASSERT_EQ(p.rows(), never.slam.covariance().rows());
+  EXPECT_LT((p - never.slam.covariance()).norm(), 1e-15 * (1.0 + p.norm()));
+  EXPECT_EQ(vec(replaced.slam.pose()), vec(never.slam.pose()));
+
+  const Run kept = run(false, 1);
+  EXPECT_EQ(kept.as[1].outcome, LineSlam::Outcome::kAmbiguous);
+  EXPECT_GT(kept.as[1].mahalanobis2, 9.21);
+  EXPECT_LT(kept.as[1].mahalanobis2, 27.6);
+  EXPECT_EQ(kept.rep.replaced, 0);
+  EXPECT_NEAR(kept.slam.map().features[0].frame.y, 2.055, 1e-9);
+  const Run twice = run(true, 2);
+  EXPECT_EQ(twice.as[1].outcome, LineSlam::Outcome::kAmbiguous);
+  EXPECT_EQ(twice.rep.replaced, 0);
+  EXPECT_EQ(twice.slam.map().features[0].observations, 2);
+}
+
 TEST(LineSlam, RecoversFromAnOdometryExcursionBeyondTheGate) {
   // The odometry reports a straight 0.5 m while the base arced 0.1 rad (4 sigma of the model):
   // every pairing is outside the gate. The most certain one within the ambiguity gate is taken

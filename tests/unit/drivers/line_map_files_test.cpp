@@ -61,6 +61,7 @@ LineMap room() {
   m.matched = 30;
   m.added = 4;
   m.rejected = 6;
+  m.replaced = 2;
   return m;
 }
 
@@ -115,6 +116,7 @@ void expect_same(const LineMap& a, const LineMap& b) {
   EXPECT_EQ(a.matched, b.matched);
   EXPECT_EQ(a.added, b.added);
   EXPECT_EQ(a.rejected, b.rejected);
+  EXPECT_EQ(a.replaced, b.replaced);
 }
 
 TEST(LineMapJson, RoundTripsEveryNumberBitExact) {

@@ -38,6 +38,11 @@ struct LineSlamConfig {
   // robot is off by more than its covariance admits; the rest then follow). Set it to gate_chi2
   // to turn both off (docs/map2d.md "EKF SLAM").
   double ambiguity_chi2 = 27.6;
+  // An ambiguous observation longer than the feature it falls on, when that feature was seen
+  // once only (never matched), replaces it: the single sighting gave the robot no information
+  // (it is removed exactly), and a short glimpse from afar, a few centimetres off, would
+  // otherwise turn every later, better view of its wall away as ambiguous.
+  bool replace_single_sightings = true;
 };
 
 // An extracted segment as an SPmodel feature in the robot frame: the frame's x axis runs along
@@ -101,6 +106,7 @@ class LineSlam {
     int added = 0;      // became a new feature
     int rejected = 0;   // unmatched and too short / too few points / ambiguous (or not valid)
     int ambiguous = 0;  // of those rejected: overlapping a feature just outside the gate
+    int replaced = 0;   // features seen once removed for a longer, ambiguous sighting (added)
     double nis = 0.0;   // sum of the integrated pairings' normalised innovations (2 dof each)
   };
   // What became of each segment of the last observe(), in the segments' order.
@@ -157,6 +163,8 @@ class LineSlam {
   void integrate(const ObservedLine& obs, const Candidate& c);
   void extend(std::size_t feature, const ObservedLine& obs);
   void add_feature(const ObservedLine& obs);
+  bool can_add(const ObservedLine& obs) const;  // long enough and well supported
+  void remove_feature(std::size_t k);
   void reserve_state(Eigen::Index dim);
   void publish();
   // Blocks of the symmetric P, of which only the lower triangle is kept.
@@ -186,6 +194,7 @@ class LineSlam {
   std::vector<Eigen::Vector2d> obs_dir_;  // cos, sin of each observed frame's heading
   std::vector<char> pending_obs_;
   std::vector<Assignment> assignments_;
+  std::vector<int> replaced_;  // features to remove this scan
   Eigen::VectorXd delta_;
   Eigen::MatrixXd w_;  // capacity x 2
 };

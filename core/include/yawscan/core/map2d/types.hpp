@@ -118,7 +118,8 @@ struct LineMap {
   std::uint64_t observations = 0;  // segments extracted, all scans
   std::uint64_t matched = 0;       // integrated into an existing feature
   std::uint64_t added = 0;         // became a new feature
-  std::uint64_t rejected = 0;      // too short or too few points to add
+  std::uint64_t rejected = 0;      // too short or too few points to add, or ambiguous
+  std::uint64_t replaced = 0;      // features seen once, removed for a longer sighting
 };
 
 }  // namespace yawscan::core::map2d
