@@ -202,6 +202,9 @@ map2d:
   farthest_min_top_m: 2.5   # farthest: a surface ending lower with something seen beyond it is an
                             # object standing free: a landmark, not a wall in the map; 0 = no check
   farthest_drop_overhangs: true  # farthest: no point from a surface over open space (a lintel)
+  max_tilt_change_deg: 1.0  # no points from the lines before the base's tilt last moved this far
+                            # (a step crossed during the scan bends it); 0 = every line
+  segment_heading_sigma_deg: 0.115  # a segment's angle is no better: the scan's heading drift
   min_observations: 2       # features published (files, eval) once seen this often
   wheelbase_m: 0.0          # 0 = base.track_m
   wheel_noise_m2_per_m: 0.00025

@@ -23,6 +23,7 @@ core::map2d::VirtualScanConfig virtual_scan_config(const config::Map2dConfig& m)
   v.sigma_range_m = m.sigma_range_m;
   v.sigma_bearing_rad = m.sigma_bearing_deg * std::numbers::pi / 180.0;
   v.sigma_motion_m = m.sigma_motion_m;
+  v.max_tilt_change_rad = m.max_tilt_change_deg * std::numbers::pi / 180.0;
   switch (m.virtual_scan) {
     case config::VirtualScanName::kFarthest:
       return v;
@@ -46,6 +47,7 @@ MapBuilderOptions map_builder_options(const config::YawscanConfig& config) {
   o.slam.odometry.k_right = m.wheel_noise_m2_per_m;
   o.slam.odometry.k_tilt_m2_per_rad = m.step_noise_m2_per_rad;
   o.slam.odometry.tilt_deadband_rad = m.tilt_deadband_deg * std::numbers::pi / 180.0;
+  o.slam.segment_heading_sigma_rad = m.segment_heading_sigma_deg * std::numbers::pi / 180.0;
   o.keep_scans = m.overlay_scans;
   o.min_observations = m.min_observations;
   o.virtual_scan.farthest_band_sigmas = m.farthest_band_sigmas;

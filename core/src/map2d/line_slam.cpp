@@ -84,7 +84,7 @@ bool solve2(const Eigen::Matrix2d& s, Eigen::Matrix2d& inverse) {
 
 }  // namespace
 
-ObservedLine observed_line(const LineSegment& segment) {
+ObservedLine observed_line(const LineSegment& segment, double heading_sigma_rad) {
   ObservedLine o;
   o.points = segment.points;
   o.object = 2 * segment.object_points > segment.points;
@@ -105,7 +105,10 @@ ObservedLine observed_line(const LineSegment& segment) {
   // by (d_y, d_yaw): δalpha = d_yaw, δr = s_mid d_yaw − d_y.
   Eigen::Matrix2d j;
   j << s_mid, -1.0, 1.0, 0.0;
-  const Eigen::Matrix2d sym = 0.5 * (segment.cov + segment.cov.transpose());
+  Eigen::Matrix2d sym = 0.5 * (segment.cov + segment.cov.transpose());
+  if (heading_sigma_rad > 0.0 && std::isfinite(heading_sigma_rad)) {
+    sym(0, 0) += heading_sigma_rad * heading_sigma_rad;
+  }
   o.cov = j * sym * j.transpose();
   o.cov.diagonal().array() += kCovFloor;
   o.valid = o.cov.allFinite();
@@ -243,6 +246,8 @@ LineSlam::Candidate LineSlam::associate(std::size_t index, double gate_chi2) con
         std::min(std::max(u0, u1), feature.s1) - std::max(std::min(u0, u1), feature.s0);
     if (!(overlap > config_.min_overlap_m) || overlap <= best.overlap) continue;
     // The validation gate on the infinite lines, the observation turned to the feature's way.
+    // The robot on the other side of the line than when the feature was made: the other face.
+    if (config_.faces_have_sides && (pr.s * pr.x - pr.c * pr.y) * frames_[f].side < 0.0) continue;
     const bool flip = pr.c * ce + pr.s * se < 0.0;
     const Cs e{obs.frame.x, obs.frame.y, flip ? -ce : ce, flip ? -se : se};
     const LinePairing pa = pairing_from({pr.x, pr.y, pr.c, pr.s}, e);
@@ -391,7 +396,9 @@ void LineSlam::add_feature(const ObservedLine& obs) {
   p_(i + 1, i + 1) = pff(1, 1);
   dim_ += 2;
   const Pose2 pose = robot_ * obs.frame;
-  frames_.push_back({pose, std::cos(pose.yaw), std::sin(pose.yaw)});
+  // The robot's side of the line in the feature's frame: y of the robot in the observed frame.
+  const double y = std::sin(obs.frame.yaw) * obs.frame.x - std::cos(obs.frame.yaw) * obs.frame.y;
+  frames_.push_back({pose, std::cos(pose.yaw), std::sin(pose.yaw), y < 0.0 ? -1.0 : 1.0});
   MapFeature f;
   f.id = next_id_++;
   f.s0 = obs.s0;
@@ -450,7 +457,7 @@ LineSlam::StepReport LineSlam::observe(std::uint64_t scan, MonoTime time,
   pending_obs_.clear();
   assignments_.assign(segments.size(), Assignment{});
   for (const LineSegment& seg : segments) {
-    obs_.push_back(observed_line(seg));
+    obs_.push_back(observed_line(seg, config_.segment_heading_sigma_rad));
     obs_dir_.emplace_back(std::cos(obs_.back().frame.yaw), std::sin(obs_.back().frame.yaw));
     pending_obs_.push_back(obs_.back().valid ? 1 : 0);
   }

@@ -95,8 +95,9 @@ struct SurfaceRun {
 // reaches the ceiling ends low too, but nothing is seen beyond it. With overhangs dropped, a
 // line whose farthest surface hangs over open space (none of its runs in the band has something
 // nearer, or nothing, under it) gives no point.
-void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_robot,
-                       const VirtualScanConfig& config, Scan2& out) {
+void farthest_per_line(const Cloud& cloud, std::uint32_t first_line,
+                       const Eigen::Isometry3d& world_to_robot, const VirtualScanConfig& config,
+                       Scan2& out) {
   const bool two_sides = cloud.pattern == ScanPattern::kYawingTop;
   const double band = std::max(0.0, config.farthest_band_sigmas) * config.sigma_range_m;
   const bool check_top = config.farthest_min_top_m > config.min_z_m;
@@ -111,6 +112,10 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
   while (begin < cloud.size()) {
     std::size_t end = begin + 1;
     while (end < cloud.size() && cloud.line[end] == cloud.line[begin]) ++end;
+    if (cloud.line[begin] < first_line) {
+      begin = end;
+      continue;
+    }
     Candidate best[2];
     bool object[2] = {false, false};
     for (std::size_t i = begin; i < end; ++i) {
@@ -165,12 +170,14 @@ void farthest_per_line(const Cloud& cloud, const Eigen::Isometry3d& world_to_rob
   }
 }
 
-void nearest_per_bearing(const Cloud& cloud, const Eigen::Isometry3d& world_to_robot,
-                         const VirtualScanConfig& config, Scan2& out) {
+void nearest_per_bearing(const Cloud& cloud, std::uint32_t first_line,
+                         const Eigen::Isometry3d& world_to_robot, const VirtualScanConfig& config,
+                         Scan2& out) {
   const double step = config.bearing_step_rad > 0.0 ? config.bearing_step_rad : 0.0174532925199;
   const auto bins = static_cast<std::size_t>(std::ceil(2.0 * std::numbers::pi / step));
   std::vector<Candidate> best(bins);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (cloud.line[i] < first_line) continue;
     const Candidate c = planar_point(cloud, i, world_to_robot, config);
     if (c.range < 0.0) continue;
     const double b = std::atan2(c.p.y(), c.p.x()) + std::numbers::pi;  // [0, 2 pi]
@@ -183,6 +190,17 @@ void nearest_per_bearing(const Cloud& cloud, const Eigen::Isometry3d& world_to_r
 }
 
 }  // namespace
+
+std::uint32_t first_steady_line(const Cloud& cloud, double max_tilt_change_rad) {
+  if (!(max_tilt_change_rad > 0.0) || cloud.track.empty()) return 0;
+  const Eigen::Vector2d ref = tilt(cloud.track.back());
+  for (std::size_t l = cloud.track.size(); l-- > 0;) {
+    if ((tilt(cloud.track[l]) - ref).norm() > max_tilt_change_rad) {
+      return static_cast<std::uint32_t>(l + 1);
+    }
+  }
+  return 0;
+}
 
 VirtualScanConfig nearest_config(VirtualScanConfig base) {
   base.method = VirtualScanMethod::kNearest;
@@ -239,10 +257,11 @@ void make_virtual_scan(const Cloud& cloud, const VirtualScanConfig& config, Scan
   robot.translation() = ref.translation;
   robot.linear() = Eigen::AngleAxisd(out.odometry.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Isometry3d world_to_robot = robot.inverse();
+  const std::uint32_t first = first_steady_line(cloud, config.max_tilt_change_rad);
   if (config.method == VirtualScanMethod::kFarthest) {
-    farthest_per_line(cloud, world_to_robot, config, out);
+    farthest_per_line(cloud, first, world_to_robot, config, out);
   } else {
-    nearest_per_bearing(cloud, world_to_robot, config, out);
+    nearest_per_bearing(cloud, first, world_to_robot, config, out);
   }
   std::sort(out.points.begin(), out.points.end(),
             [](const ScanPoint2& a, const ScanPoint2& b) { return a.bearing < b.bearing; });

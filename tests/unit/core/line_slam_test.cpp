@@ -12,6 +12,7 @@
 #include <numbers>
 #include <optional>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -75,6 +76,26 @@ TEST(LineSlamJacobians, NewFeatureMatchesCentralDifferences) {
     d(c) = eps;
     EXPECT_LT(((pf(d) - pf(-d)) / (2 * eps) - j.col(c)).norm(), 1e-8) << "column " << c;
   }
+}
+
+TEST(LineSlamJacobians, ASegmentHeadingSigmaTurnsTheLineAboutTheRobot) {
+  // sigma^2 more on alpha, r unchanged: in the middle frame d_yaw = d_alpha and d_y = s_mid
+  // d_alpha (s_mid = -2 here: the middle (2, 2) is 2 m along t = (-1, 0) the other way).
+  LineSegment seg;
+  seg.alpha = kPi / 2;
+  seg.r = 2.0;
+  seg.cov << 1e-5, 2e-6, 2e-6, 1e-4;
+  seg.p0 = {1.0, 2.0};
+  seg.p1 = {3.0, 2.0};
+  seg.points = 40;
+  const double sigma = 0.002;
+  const ObservedLine a = observed_line(seg), b = observed_line(seg, sigma);
+  ASSERT_TRUE(a.valid && b.valid);
+  Eigen::Matrix2d added;
+  added << 4.0, -2.0, -2.0, 1.0;
+  EXPECT_LT((b.cov - a.cov - sigma * sigma * added).norm(), 1e-15);
+  EXPECT_EQ(observed_line(seg, 0.0).cov, a.cov);
+  EXPECT_EQ(observed_line(seg, std::numeric_limits<double>::quiet_NaN()).cov, a.cov);
 }
 
 TEST(LineSlamJacobians, ObservedLineConvertsAlphaRCovarianceToTheMiddleFrame) {
@@ -654,6 +675,34 @@ TEST(LineSlam, ALongerSightingReplacesAFeatureSeenOnceJustOutsideItsGate) {
   EXPECT_EQ(twice.as[1].outcome, LineSlam::Outcome::kAmbiguous);
   EXPECT_EQ(twice.rep.replaced, 0);
   EXPECT_EQ(twice.slam.map().features[0].observations, 2);
+}
+
+TEST(LineSlam, TheOtherFaceOfAWallIsAnotherFeature) {
+  // The robot sees a partition's south face 2 m ahead, drives 3.5 m north (through its door) and
+  // looks back at the north face, 12 cm further: inside the gate of the south face's feature
+  // for the robot's uncertainty after 3.5 m. The robot is now on the other side of the line:
+  // that is the other face, a new feature, and the robot is not pulled by the wall's thickness.
+  auto run = [](bool sides) {
+    LineSlamConfig config;
+    config.faces_have_sides = sides;
+    LineSlam slam(config);
+    const Pose2 start{0.0, 0.0, kPi / 2};
+    slam.predict_to(start);
+    const LineSegment south = segment_between({2, -3}, {2, 3}, 60);
+    slam.observe(0, {}, std::span(&south, 1));
+    for (int i = 1; i <= 100; ++i) slam.predict_to(start * Pose2{0.035 * i, 0.0, 0.0});
+    const LineSegment north = segment_between({-1.38, 3}, {-1.38, -3}, 60);
+    const auto rep = slam.observe(1, {}, std::span(&north, 1));
+    return std::tuple(rep, slam.last_assignments()[0], slam.pose(), slam.map().features.size());
+  };
+  const auto [rep, as, pose, features] = run(true);
+  EXPECT_EQ(as.outcome, LineSlam::Outcome::kAdded);
+  EXPECT_EQ(features, 2u);
+  EXPECT_NEAR(pose.y, 3.5, 1e-9);  // the odometry's, unchanged
+  const auto [any_rep, any_as, any_pose, any_features] = run(false);
+  EXPECT_NE(any_as.outcome, LineSlam::Outcome::kAdded);  // taken for the south face
+  EXPECT_EQ(any_features, 1u);
+  if (any_as.outcome == LineSlam::Outcome::kMatched) EXPECT_GT(std::abs(any_pose.y - 3.5), 0.05);
 }
 
 TEST(LineSlam, RecoversFromAnOdometryExcursionBeyondTheGate) {

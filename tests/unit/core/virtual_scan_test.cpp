@@ -254,6 +254,37 @@ TEST(VirtualScan, PresetNamesAndAnUnknownOne) {
   EXPECT_NE(bad.error().message.find("median"), std::string::npos);
 }
 
+TEST(VirtualScan, TheLinesBeforeAStepCrossedDuringTheScanGiveNoPoints) {
+  // The base pitched 2 degrees up a step's edge over lines 100-149 and stood level before and
+  // after: the lines before the crossing's end (< 150) were taken across it, and give nothing.
+  Cloud c = scan_room(ScanPattern::kYawing, 3.0, 3.5, 0.4);
+  const double deg = std::numbers::pi / 180.0;
+  for (std::size_t l = 100; l < 150; ++l) {
+    c.track[l].rotation =
+        c.track[l].rotation * Eigen::AngleAxisd(2.0 * deg, Eigen::Vector3d::UnitY());
+  }
+  EXPECT_EQ(first_steady_line(c, 1.0 * deg), 150u);
+  EXPECT_EQ(first_steady_line(c, 3.0 * deg), 0u);  // within the bound: every line
+  EXPECT_EQ(first_steady_line(c, 0.0), 0u);        // 0: no check
+  Scan2 all, steady;
+  VirtualScanConfig cut;
+  cut.max_tilt_change_rad = 1.0 * deg;
+  make_virtual_scan(c, VirtualScanConfig{}, all);
+  make_virtual_scan(c, cut, steady);
+  EXPECT_EQ(all.points.size(), 360u);           // one per line
+  EXPECT_EQ(steady.points.size(), 210u);        // lines 150-359
+  make_virtual_scan(c, nearest_config(), all);  // the baselines see the same lines
+  make_virtual_scan(c, nearest_config(cut), steady);
+  EXPECT_LT(steady.points.size(), all.points.size() * 2 / 3);
+  EXPECT_GT(steady.points.size(), 0u);
+  // The reference itself tilted (on the step when the scan ended): the level lines before differ.
+  for (std::size_t l = 300; l < c.track.size(); ++l) {
+    c.track[l].rotation =
+        c.track[l].rotation * Eigen::AngleAxisd(-2.0 * deg, Eigen::Vector3d::UnitX());
+  }
+  EXPECT_EQ(first_steady_line(c, 1.0 * deg), 300u);
+}
+
 TEST(VirtualScan, EmptyCloudGivesAnEmptyScanAtTheOrigin) {
   Cloud c;
   c.origin.translation = {1.0, 2.0, 0.0};

@@ -119,7 +119,11 @@ TEST(MapBuilder, OptionsFollowTheConfiguration) {
   c.map2d.farthest_drop_overhangs = false;
   c.map2d.step_noise_m2_per_rad = 0.05;
   c.map2d.tilt_deadband_deg = 0.5;
+  c.map2d.max_tilt_change_deg = 2.0;
+  c.map2d.segment_heading_sigma_deg = 0.3;
   MapBuilderOptions o = map_builder_options(c);
+  EXPECT_NEAR(o.virtual_scan.max_tilt_change_rad, 2.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_NEAR(o.slam.segment_heading_sigma_rad, 0.3 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_FALSE(o.virtual_scan.farthest_drop_overhangs);
   EXPECT_TRUE(map_builder_options(config::YawscanConfig{}).virtual_scan.farthest_drop_overhangs);
   EXPECT_NEAR(o.slam.odometry.k_tilt_m2_per_rad, 0.05, 1e-12);

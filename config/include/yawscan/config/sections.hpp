@@ -495,19 +495,21 @@ struct Map2dConfig {
   double max_z_m = 2.2;      // steps between rooms, below ceilings seen through doors
   double min_range_m = 0.4;  // horizontal range window
   double max_range_m = 25.0;
-  double sigma_range_m = 0.015;           // point noise: along the ray,
-  double sigma_bearing_deg = 0.25;        // across it,
-  double sigma_motion_m = 0.01;           // and the move compensation's residual
-  double farthest_band_sigmas = 3.0;      // farthest: the mean of the points within this many
-                                          // sigma_range_m of the farthest (0: the farthest alone)
-  double farthest_min_top_m = 2.5;        // farthest: a surface ending lower, something beyond
-                                          // it: an object (landmark, not a published wall)
-  bool farthest_drop_overhangs = true;    // farthest: no point from a surface over open space
-  int min_observations = 2;               // a feature is published once seen this often
-  double wheelbase_m = 0.0;               // the odometry model's; 0: base.track_m
-  double wheel_noise_m2_per_m = 0.00025;  // variance of each wheel's travel per metre travelled
-  double step_noise_m2_per_rad = 0.03;    // and per radian the base's tilt changes (steps)
-  double tilt_deadband_deg = 0.2;         // tilt changes within this are the inclinometer's noise
+  double sigma_range_m = 0.015;         // point noise: along the ray,
+  double sigma_bearing_deg = 0.25;      // across it,
+  double sigma_motion_m = 0.01;         // and the move compensation's residual
+  double farthest_band_sigmas = 3.0;    // farthest: the mean of the points within this many
+                                        // sigma_range_m of the farthest (0: the farthest alone)
+  double farthest_min_top_m = 2.5;      // farthest: a surface ending lower, something beyond
+                                        // it: an object (landmark, not a published wall)
+  bool farthest_drop_overhangs = true;  // farthest: no point from a surface over open space
+  double max_tilt_change_deg = 1.0;     // lines before the tilt last moved this far: none (a step)
+  double segment_heading_sigma_deg = 0.115;  // a segment's angle is no better (the scan's drift)
+  int min_observations = 2;                  // a feature is published once seen this often
+  double wheelbase_m = 0.0;                  // the odometry model's; 0: base.track_m
+  double wheel_noise_m2_per_m = 0.00025;     // variance of each wheel's travel per metre travelled
+  double step_noise_m2_per_rad = 0.03;       // and per radian the base's tilt changes (steps)
+  double tilt_deadband_deg = 0.2;  // tilt changes within this are the inclinometer's noise
   int write_period_s = 10;  // the map files are rewritten this often while it grows; 0: at the end
   bool overlay_scans = true;  // the virtual scans drawn in map.svg / map.png
   int queue = 8;              // virtual scans waiting for the SLAM; full: the oldest dropped
@@ -526,6 +528,8 @@ struct Map2dConfig {
     v.field("farthest_band_sigmas", farthest_band_sigmas, Range<double>{0.0, 50.0});
     v.field("farthest_min_top_m", farthest_min_top_m, Range<double>{0.0, 20.0});
     v.field("farthest_drop_overhangs", farthest_drop_overhangs);
+    v.field("max_tilt_change_deg", max_tilt_change_deg, Range<double>{0.0, 90.0});
+    v.field("segment_heading_sigma_deg", segment_heading_sigma_deg, Range<double>{0.0, 10.0});
     v.field("min_observations", min_observations, Range<int>{1, 1000});
     v.field("wheelbase_m", wheelbase_m, Range<double>{0.0, 10.0});
     v.field("wheel_noise_m2_per_m", wheel_noise_m2_per_m, Range<double>{1e-8, 1.0});

@@ -43,6 +43,17 @@ struct LineSlamConfig {
   // (it is removed exactly), and a short glimpse from afar, a few centimetres off, would
   // otherwise turn every later, better view of its wall away as ambiguous.
   bool replace_single_sightings = true;
+  // A line is a wall's face, seen from one side: with the robot on the other side of a
+  // feature's line than when the feature was made, an observation is not that feature. The two
+  // faces of a partition lie 10-20 cm apart, well inside each other's gate while the map is young;
+  // taken for one they pull the robot by the wall's thickness or reject each other as ambiguous.
+  // false: any side (the paper's).
+  bool faces_have_sides = true;
+  // Each observed segment's angle is no better than this (1 sigma, added to its alpha variance:
+  // a turn about the robot): a virtual scan's lines are taken over the seconds of a 3D scan,
+  // whose heading drift (the gyro's bias) turns each segment as a whole, whatever its points'
+  // number. 0 (the paper's, and right for a 2D scanner's instantaneous scans): none.
+  double segment_heading_sigma_rad = 0.0;
 };
 
 // An extracted segment as an SPmodel feature in the robot frame: the frame's x axis runs along
@@ -58,7 +69,8 @@ struct ObservedLine {
   bool valid = false;
   double length() const { return s1 - s0; }
 };
-ObservedLine observed_line(const LineSegment& segment);
+// `heading_sigma_rad`: see LineSlamConfig::segment_heading_sigma_rad.
+ObservedLine observed_line(const LineSegment& segment, double heading_sigma_rad = 0.0);
 // The same line with its frame turned by π (the lines' direction ambiguity).
 ObservedLine flipped(const ObservedLine& line);
 
@@ -151,6 +163,7 @@ class LineSlam {
   struct Frame {
     Pose2 pose;
     double c = 1.0, s = 0.0;
+    double side = 1.0;  // the sign of the robot's y in the frame when the feature was made
   };
   // Where the association sees a feature: its frame in the robot frame (heading as c, s).
   struct Predicted {

@@ -19,6 +19,7 @@
 // output only (reserve it for a steady state without allocation).
 #pragma once
 
+#include <cstdint>
 #include <string_view>
 
 #include "yawscan/core/cloud.hpp"
@@ -52,6 +53,11 @@ struct VirtualScanConfig {
   // end went farther: a door's lintel, a table's edge, a beam) gives no point: it is not a wall
   // standing on the floor, and a lintel would join the wall's segments across the door.
   bool farthest_drop_overhangs = false;
+  // The lines taken before the base's tilt last differed from the reference's by more than this
+  // (a step crossed during the scan) are left out: across the crossing the dead reckoning's
+  // heading is off by up to degrees (the wheels spin, the gyro is jolted), which bends the scan
+  // where the filter would take it for a precise view. 0: every line.
+  double max_tilt_change_rad = 0.0;
 };
 
 // The converters' baseline: nearest per 1 deg bin up to 2 m (obstacles the robot could hit; the
@@ -70,8 +76,14 @@ Pose2 planar(const StampedPose& pose);
 // watches.
 Eigen::Vector2d tilt(const StampedPose& pose);
 
+// The first line of `cloud` from which on the base's tilt (track poses, core::map2d::tilt) stays
+// within `max_tilt_change_rad` of the last line's; 0 when it always does or the bound is not
+// positive (see VirtualScanConfig::max_tilt_change_rad).
+std::uint32_t first_steady_line(const Cloud& cloud, double max_tilt_change_rad);
+
 // The virtual scan of `cloud` into `out` (cleared first; its capacity is reused). The reference
-// is the last track pose (the cloud's origin when the track is empty); out.odometry is it.
+// is the last track pose (the cloud's origin when the track is empty); out.odometry is it. Lines
+// before first_steady_line() give no points.
 void make_virtual_scan(const Cloud& cloud, const VirtualScanConfig& config, Scan2& out);
 
 // The covariance of a planar point at `p` (robot frame) under `config`'s noise model.
