@@ -205,6 +205,7 @@ map2d:
   max_tilt_change_deg: 1.0  # no points from the lines before the base's tilt last moved this far
                             # (a step crossed during the scan bends it); 0 = every line
   segment_heading_sigma_deg: 0.115  # a segment's angle is no better: the scan's heading drift
+  faces_have_sides: true    # a feature is one face of a wall: not matched with the robot behind it
   min_observations: 2       # features published (files, eval) once seen this often
   wheelbase_m: 0.0          # 0 = base.track_m
   wheel_noise_m2_per_m: 0.00025

@@ -48,6 +48,7 @@ MapBuilderOptions map_builder_options(const config::YawscanConfig& config) {
   o.slam.odometry.k_tilt_m2_per_rad = m.step_noise_m2_per_rad;
   o.slam.odometry.tilt_deadband_rad = m.tilt_deadband_deg * std::numbers::pi / 180.0;
   o.slam.segment_heading_sigma_rad = m.segment_heading_sigma_deg * std::numbers::pi / 180.0;
+  o.slam.faces_have_sides = m.faces_have_sides;
   o.keep_scans = m.overlay_scans;
   o.min_observations = m.min_observations;
   o.virtual_scan.farthest_band_sigmas = m.farthest_band_sigmas;

@@ -135,6 +135,7 @@ Eigen::Matrix<double, 2, 3> new_feature_jacobian(const Pose2& observed) {
 
 LineSlam::LineSlam(LineSlamConfig config) : config_(config), pending_(config.odometry) {
   reserve_state(3 + 2 * kInitialFeatures);
+  replaced_.reserve(kInitialFeatures);
   p_.setZero();
 }
 
@@ -229,7 +230,8 @@ void LineSlam::predict_features() {
   }
 }
 
-LineSlam::Candidate LineSlam::associate(std::size_t index, double gate_chi2) const {
+LineSlam::Candidate LineSlam::associate(std::size_t index, double gate_chi2,
+                                        std::span<const int> skip) const {
   Candidate best;
   const ObservedLine& obs = obs_[index];
   const double ce = obs_dir_[index].x(), se = obs_dir_[index].y();
@@ -237,6 +239,7 @@ LineSlam::Candidate LineSlam::associate(std::size_t index, double gate_chi2) con
   const Eigen::Vector2d q1(obs.frame.x + obs.s1 * ce, obs.frame.y + obs.s1 * se);
   const Eigen::Matrix3d prr = p_robot();
   for (std::size_t f = 0; f < frames_.size(); ++f) {
+    if (std::find(skip.begin(), skip.end(), static_cast<int>(f)) != skip.end()) continue;
     const MapFeature& feature = map_.features[f];
     const Predicted& pr = predicted_[f];
     // Overlap first (cheap): the observation's endpoints projected onto the map line.
@@ -414,20 +417,23 @@ bool LineSlam::can_add(const ObservedLine& obs) const {
 }
 
 void LineSlam::remove_feature(std::size_t k) {
-  // Marginalising a feature out of a Gaussian drops its rows and columns. Of the lower triangle:
-  // the rows below it move up by two, their columns right of it left by two.
+  // Marginalising a feature out of a Gaussian drops its rows and columns. Of the lower triangle
+  // (column-major): in the columns left of it the rows below move up by two; the columns right
+  // of it move left by two, each read before it is overwritten. In place: no allocation.
   const auto i = 3 + 2 * static_cast<Eigen::Index>(k);
-  const Eigen::Index below = dim_ - i - 2;
-  if (below > 0) {
-    p_.block(i, 0, below, i) = p_.block(i + 2, 0, below, i).eval();
-    p_.block(i, i, below, below) = p_.block(i + 2, i + 2, below, below).eval();
+  const Eigen::Index n = dim_;
+  for (Eigen::Index c = 0; c < i; ++c) {
+    double* col = p_.col(c).data();
+    std::copy(col + i + 2, col + n, col + i);
+  }
+  for (Eigen::Index c = i; c + 2 < n; ++c) {
+    const double* from = p_.col(c + 2).data();
+    std::copy(from + c + 2, from + n, p_.col(c).data() + c);
   }
   dim_ -= 2;
-  p_.block(dim_, 0, 2, dim_ + 2).setZero();
   frames_.erase(frames_.begin() + static_cast<std::ptrdiff_t>(k));
   map_.features.erase(map_.features.begin() + static_cast<std::ptrdiff_t>(k));
   predicted_.erase(predicted_.begin() + static_cast<std::ptrdiff_t>(k));
-  ++map_.replaced;
 }
 
 void LineSlam::publish() {
@@ -497,21 +503,29 @@ LineSlam::StepReport LineSlam::observe(std::uint64_t scan, MonoTime time,
     report.nis += pick.d2;
   }
   // What is left had no compatible, overlapping feature. Just outside the gate: ambiguous, so
-  // rejected — unless the feature there was seen once only and is shorter: that one sighting
+  // rejected — unless the only feature there was seen once and is shorter: that one sighting
   // gave the robot no information, so it is removed exactly, and the longer sighting becomes the
-  // feature. Otherwise a new feature if long enough and well supported, or rejected. (All are
-  // judged against the map before this scan's new features.)
+  // feature (kReplacing). Otherwise a new feature if long enough and well supported, or
+  // rejected. (All are judged against the map before this scan's new features.)
+  const double loose = std::max(config_.ambiguity_chi2, config_.gate_chi2);
   replaced_.clear();
-  for (std::size_t o = 0; o < obs_.size(); ++o) {
-    if (!pending_obs_[o]) continue;
-    const Candidate c = associate(o, std::max(config_.ambiguity_chi2, config_.gate_chi2));
-    if (c.feature < 0) continue;
-    const MapFeature& seen = map_.features[static_cast<std::size_t>(c.feature)];
-    if (config_.replace_single_sightings && seen.observations == 1 &&
-        obs_[o].length() > seen.length() && can_add(obs_[o])) {
+  if (config_.replace_single_sightings) {
+    for (std::size_t o = 0; o < obs_.size(); ++o) {
+      if (!pending_obs_[o] || !can_add(obs_[o])) continue;
+      const Candidate c = associate(o, loose);
+      if (c.feature < 0) continue;
+      const MapFeature& seen = map_.features[static_cast<std::size_t>(c.feature)];
+      if (seen.observations != 1 || !(obs_[o].length() > seen.length())) continue;
+      const int only[] = {c.feature};
+      if (associate(o, loose, only).feature >= 0) continue;  // another feature is there too
+      pending_obs_[o] = kReplacing;
       replaced_.push_back(c.feature);
-      continue;  // added below, as new
     }
+  }
+  for (std::size_t o = 0; o < obs_.size(); ++o) {
+    if (pending_obs_[o] != 1) continue;
+    const Candidate c = associate(o, loose, replaced_);
+    if (c.feature < 0) continue;
     pending_obs_[o] = 0;
     Assignment& a = assignments_[o];
     a.outcome = Outcome::kAmbiguous;
@@ -525,10 +539,11 @@ LineSlam::StepReport LineSlam::observe(std::uint64_t scan, MonoTime time,
   replaced_.erase(std::unique(replaced_.begin(), replaced_.end()), replaced_.end());
   for (const int k : replaced_) remove_feature(static_cast<std::size_t>(k));
   report.replaced = static_cast<int>(replaced_.size());
+  map_.replaced += replaced_.size();
   for (std::size_t o = 0; o < obs_.size(); ++o) {
     if (assignments_[o].outcome != Outcome::kRejected) continue;
     const ObservedLine& obs = obs_[o];
-    if (pending_obs_[o] && can_add(obs)) {
+    if (pending_obs_[o] != 0 && can_add(obs)) {
       add_feature(obs);
       assignments_[o].outcome = Outcome::kAdded;
       assignments_[o].feature_id = map_.features.back().id;

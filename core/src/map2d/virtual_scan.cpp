@@ -193,9 +193,15 @@ void nearest_per_bearing(const Cloud& cloud, std::uint32_t first_line,
 
 std::uint32_t first_steady_line(const Cloud& cloud, double max_tilt_change_rad) {
   if (!(max_tilt_change_rad > 0.0) || cloud.track.empty()) return 0;
-  const Eigen::Vector2d ref = tilt(cloud.track.back());
+  // The base's up axis in the world: constant on a plane, whatever the heading (the tilt seen
+  // from the base would turn with it on a slope).
+  auto up = [](const StampedPose& p) -> Eigen::Vector3d {
+    return p.rotation * Eigen::Vector3d::UnitZ();
+  };
+  const Eigen::Vector3d ref = up(cloud.track.back());
+  const double cos_bound = std::cos(max_tilt_change_rad);
   for (std::size_t l = cloud.track.size(); l-- > 0;) {
-    if ((tilt(cloud.track[l]) - ref).norm() > max_tilt_change_rad) {
+    if (up(cloud.track[l]).dot(ref) < cos_bound) {
       return static_cast<std::uint32_t>(l + 1);
     }
   }

@@ -620,61 +620,114 @@ TEST(LineSlam, JustOutsideTheGateIsAmbiguousNotANewFeature) {
 TEST(LineSlam, ALongerSightingReplacesAFeatureSeenOnceJustOutsideItsGate) {
   // A glimpse of the front wall, 0.8 m of it 5.5 cm off, became a feature; the next scan sees
   // the wall whole, just outside that feature's gate. Seen once, the glimpse gave the robot no
-  // information: it is removed exactly (the state is that of a filter that never had it) and the
-  // whole wall becomes the feature. Without the rule the wall stays ambiguous, turned away on
-  // every scan; a feature seen twice is not replaced.
+  // information: it is removed exactly (the state is that of a filter that never had it, with
+  // the glimpse first, between the side walls, or last in the map) and the whole wall becomes the
+  // feature. Without the rule the wall stays ambiguous, turned away on every scan; a feature seen
+  // twice is not replaced.
   struct Run {
     LineSlam::StepReport rep;
     std::vector<LineSlam::Assignment> as;
     LineSlam slam;
   };
-  auto run = [](bool replace, int glimpses) {
+  // The walls in the world; the robot stands at the origin for scan 0, then drives 0.5 m along
+  // x (exact odometry, growing covariance) so that the features made later are correlated.
+  auto seen = [](double x0, Eigen::Vector2d a, Eigen::Vector2d b, int n) {
+    return segment_between(a - Eigen::Vector2d(x0, 0), b - Eigen::Vector2d(x0, 0), n);
+  };
+  auto run = [&](bool replace, int glimpses, int at) {
     LineSlamConfig config;
     config.replace_single_sightings = replace;
     Run r{{}, {}, LineSlam(config)};
     r.slam.predict_to({});
-    for (int i = 0; i < std::max(glimpses, 1); ++i) {
-      std::vector<LineSegment> scan;  // the glimpse first: the map's first feature
-      if (i < glimpses) scan.push_back(segment_between({-0.4, 2.055}, {0.4, 2.055}, 12));
-      scan.push_back(segment_between({4, -2}, {4, 1}, 60));
-      r.slam.observe(static_cast<std::uint64_t>(i), {}, scan);
+    const LineSegment glimpse0 = seen(0.0, {-0.4, 2.055}, {0.4, 2.055}, 12);
+    std::vector<LineSegment> first = {seen(0.0, {4, -2}, {4, 1}, 60)};
+    if (glimpses > 0 && at == 0) first.insert(first.begin(), glimpse0);
+    r.slam.observe(0, {}, first);
+    for (int i = 1; i <= 50; ++i) r.slam.predict_to({0.01 * i, 0.0, 0.0});
+    std::vector<LineSegment> second = {seen(0.5, {4, -2}, {4, 1}, 60),
+                                       seen(0.5, {-4, 1}, {-4, -2}, 60)};
+    if (glimpses > 1 || (glimpses == 1 && at > 0)) {
+      second.insert(second.begin() + std::max(at, 1), seen(0.5, {-0.4, 2.055}, {0.4, 2.055}, 12));
     }
-    const LineSegment whole[] = {segment_between({4, -2}, {4, 1}, 60),
-                                 segment_between({-3, 2}, {3, 2}, 60)};
+    r.slam.observe(1, {}, second);
+    const LineSegment whole[] = {seen(0.5, {4, -2}, {4, 1}, 60), seen(0.5, {-3, 2}, {3, 2}, 60),
+                                 seen(0.5, {-4, 1}, {-4, -2}, 60)};
     r.rep = r.slam.observe(9, {}, whole);
     const auto as = r.slam.last_assignments();
     r.as.assign(as.begin(), as.end());
     return r;
   };
-  const Run never = run(true, 0);
+  const Run never = run(true, 0, 0);
   ASSERT_EQ(never.rep.added, 1);
-  const Run replaced = run(true, 1);
-  EXPECT_EQ(replaced.rep.matched, 1);
-  EXPECT_EQ(replaced.rep.replaced, 1);
-  EXPECT_EQ(replaced.rep.added, 1);
-  EXPECT_EQ(replaced.rep.rejected, 0);
-  EXPECT_EQ(replaced.as[1].outcome, LineSlam::Outcome::kAdded);
-  const LineMap& map = replaced.slam.map();
-  ASSERT_EQ(map.features.size(), 2u);
-  EXPECT_EQ(map.replaced, 1u);
-  EXPECT_NEAR(map.features[1].frame.y, 2.0, 1e-9);
-  EXPECT_NEAR(map.features[1].length(), 6.0, 1e-9);
-  EXPECT_EQ(map.features[1].observations, 1);
-  const Eigen::MatrixXd p = replaced.slam.covariance();
-  ASSERT_EQ(p.rows(), never.slam.covariance().rows());
-  EXPECT_LT((p - never.slam.covariance()).norm(), 1e-15 * (1.0 + p.norm()));
-  EXPECT_EQ(vec(replaced.slam.pose()), vec(never.slam.pose()));
-
-  const Run kept = run(false, 1);
+  for (const int at : {0, 1, 2}) {
+    SCOPED_TRACE(at);
+    const Run replaced = run(true, 1, at);
+    EXPECT_EQ(replaced.rep.matched, 2);
+    EXPECT_EQ(replaced.rep.replaced, 1);
+    EXPECT_EQ(replaced.rep.added, 1);
+    EXPECT_EQ(replaced.rep.rejected, 0);
+    EXPECT_EQ(replaced.as[1].outcome, LineSlam::Outcome::kAdded);
+    const LineMap& map = replaced.slam.map();
+    ASSERT_EQ(map.features.size(), 3u);
+    EXPECT_EQ(map.replaced, 1u);
+    EXPECT_NEAR(map.features[2].frame.y, 2.0, 1e-9);
+    EXPECT_NEAR(map.features[2].length(), 6.0, 1e-9);
+    EXPECT_EQ(map.features[2].observations, 1);
+    const Eigen::MatrixXd p = replaced.slam.covariance();
+    ASSERT_EQ(p.rows(), never.slam.covariance().rows());
+    EXPECT_LT((p - never.slam.covariance()).norm(), 1e-15 * (1.0 + p.norm()));
+    EXPECT_EQ(vec(replaced.slam.pose()), vec(never.slam.pose()));
+  }
+  const Run kept = run(false, 1, 0);
   EXPECT_EQ(kept.as[1].outcome, LineSlam::Outcome::kAmbiguous);
   EXPECT_GT(kept.as[1].mahalanobis2, 9.21);
   EXPECT_LT(kept.as[1].mahalanobis2, 27.6);
   EXPECT_EQ(kept.rep.replaced, 0);
   EXPECT_NEAR(kept.slam.map().features[0].frame.y, 2.055, 1e-9);
-  const Run twice = run(true, 2);
+  const Run twice = run(true, 2, 0);  // in scans 0 and 1
   EXPECT_EQ(twice.as[1].outcome, LineSlam::Outcome::kAmbiguous);
   EXPECT_EQ(twice.rep.replaced, 0);
   EXPECT_EQ(twice.slam.map().features[0].observations, 2);
+}
+
+TEST(LineSlam, TwoGlimpsesReplacedInOneScanButNotWhereAnEstablishedFeatureIsAlsoInTheGate) {
+  // Two walls glimpsed once each, both seen whole next: both glimpses replaced in one scan. Then
+  // a wall known in part (seen twice) and glimpsed elsewhere 5.5 cm off: the whole wall overlaps
+  // the glimpse more, but the known part is also within the ambiguity gate: ambiguous, as
+  // without the rule (a new feature would duplicate the known part).
+  LineSlam slam;
+  slam.predict_to({});
+  const LineSegment glimpses[] = {segment_between({-0.4, 2.055}, {0.4, 2.055}, 12),
+                                  segment_between({3.945, -0.4}, {3.945, 0.4}, 12),
+                                  segment_between({-4, 1}, {-4, -2}, 60)};
+  slam.observe(0, {}, glimpses);
+  const LineSegment whole[] = {segment_between({-3, 2}, {3, 2}, 60),
+                               segment_between({4, -2}, {4, 1.5}, 60),
+                               segment_between({-4, 1}, {-4, -2}, 60)};
+  const auto rep = slam.observe(1, {}, whole);
+  EXPECT_EQ(rep.replaced, 2);
+  EXPECT_EQ(rep.added, 2);
+  EXPECT_EQ(rep.matched, 1);
+  ASSERT_EQ(slam.map().features.size(), 3u);
+  EXPECT_NEAR(slam.map().features[1].frame.y, 2.0, 1e-9);
+  EXPECT_NEAR(slam.map().features[2].frame.x, 4.0, 1e-9);
+
+  LineSlam known;
+  known.predict_to({});
+  const LineSegment part[] = {segment_between({-3, 2.055}, {-2.2, 2.055}, 20),
+                              segment_between({4, -2}, {4, 1}, 60)};
+  known.observe(0, {}, part);
+  known.observe(1, {}, part);
+  const LineSegment glimpse[] = {segment_between({-0.4, 2.055}, {1.6, 2.055}, 30),
+                                 segment_between({4, -2}, {4, 1}, 60)};
+  known.observe(2, {}, glimpse);
+  ASSERT_EQ(known.map().features.size(), 3u);
+  const LineSegment again[] = {segment_between({-3, 2}, {3, 2}, 60),
+                               segment_between({4, -2}, {4, 1}, 60)};
+  const auto r2 = known.observe(3, {}, again);
+  EXPECT_EQ(known.last_assignments()[0].outcome, LineSlam::Outcome::kAmbiguous);
+  EXPECT_EQ(r2.replaced, 0);
+  EXPECT_EQ(known.map().features.size(), 3u);
 }
 
 TEST(LineSlam, TheOtherFaceOfAWallIsAnotherFeature) {

@@ -283,6 +283,18 @@ TEST(VirtualScan, TheLinesBeforeAStepCrossedDuringTheScanGiveNoPoints) {
         c.track[l].rotation * Eigen::AngleAxisd(-2.0 * deg, Eigen::Vector3d::UnitX());
   }
   EXPECT_EQ(first_steady_line(c, 1.0 * deg), 300u);
+  // Turning 30 degrees on a constant 3 degree slope: the base's up axis in the world stays put
+  // (the tilt seen from the base would move by 1.6 degrees): nothing is cut.
+  Cloud ramp = scan_room(ScanPattern::kYawing, 3.0, 3.5, 0.4);
+  for (std::size_t l = 0; l < ramp.track.size(); ++l) {
+    const double yaw = 30.0 * deg * static_cast<double>(l) / static_cast<double>(ramp.track.size());
+    ramp.track[l].rotation =
+        Eigen::Quaterniond(Eigen::AngleAxisd(3.0 * deg, Eigen::Vector3d::UnitY())) *
+        Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+  }
+  EXPECT_EQ(first_steady_line(ramp, 1.0 * deg), 0u);
+  Cloud empty;
+  EXPECT_EQ(first_steady_line(empty, 1.0 * deg), 0u);
 }
 
 TEST(VirtualScan, EmptyCloudGivesAnEmptyScanAtTheOrigin) {

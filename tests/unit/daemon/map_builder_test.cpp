@@ -121,7 +121,10 @@ TEST(MapBuilder, OptionsFollowTheConfiguration) {
   c.map2d.tilt_deadband_deg = 0.5;
   c.map2d.max_tilt_change_deg = 2.0;
   c.map2d.segment_heading_sigma_deg = 0.3;
+  c.map2d.faces_have_sides = false;
   MapBuilderOptions o = map_builder_options(c);
+  EXPECT_FALSE(o.slam.faces_have_sides);
+  EXPECT_TRUE(map_builder_options(config::YawscanConfig{}).slam.faces_have_sides);
   EXPECT_NEAR(o.virtual_scan.max_tilt_change_rad, 2.0 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_NEAR(o.slam.segment_heading_sigma_rad, 0.3 * std::numbers::pi / 180.0, 1e-12);
   EXPECT_FALSE(o.virtual_scan.farthest_drop_overhangs);

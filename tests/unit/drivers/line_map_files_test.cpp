@@ -168,6 +168,20 @@ TEST(LineMapJson, AnEmptyMapRoundTrips) {
   EXPECT_TRUE(back->map.path.empty());
 }
 
+TEST(LineMapJson, AMapWrittenBeforeReplacementsWereCountedReadsAsNone) {
+  json j = json::parse(line_map_json(room(), meta()));
+  ASSERT_EQ(j["counts"]["replaced"], 2);
+  j["counts"].erase("replaced");
+  const auto back = parse_line_map_json(j.dump(), "old.json");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->map.replaced, 0u);
+  EXPECT_EQ(back->map.rejected, 6u);
+  j["counts"]["replaced"] = -1;
+  const auto bad = parse_line_map_json(j.dump(), "bad.json");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("counts.replaced"), std::string::npos) << bad.error().message;
+}
+
 TEST(LineMapJson, ParserRefusesBadInputNamingTheKey) {
   const json good = json::parse(line_map_json(room(), meta()));
   const auto error_of = [](const std::string& text) {

@@ -505,11 +505,12 @@ struct Map2dConfig {
   bool farthest_drop_overhangs = true;  // farthest: no point from a surface over open space
   double max_tilt_change_deg = 1.0;     // lines before the tilt last moved this far: none (a step)
   double segment_heading_sigma_deg = 0.115;  // a segment's angle is no better (the scan's drift)
-  int min_observations = 2;                  // a feature is published once seen this often
-  double wheelbase_m = 0.0;                  // the odometry model's; 0: base.track_m
-  double wheel_noise_m2_per_m = 0.00025;     // variance of each wheel's travel per metre travelled
-  double step_noise_m2_per_rad = 0.03;       // and per radian the base's tilt changes (steps)
-  double tilt_deadband_deg = 0.2;  // tilt changes within this are the inclinometer's noise
+  bool faces_have_sides = true;  // a feature is one face of a wall: not matched from behind
+  int min_observations = 2;      // a feature is published once seen this often
+  double wheelbase_m = 0.0;      // the odometry model's; 0: base.track_m
+  double wheel_noise_m2_per_m = 0.00025;  // variance of each wheel's travel per metre travelled
+  double step_noise_m2_per_rad = 0.03;    // and per radian the base's tilt changes (steps)
+  double tilt_deadband_deg = 0.2;         // tilt changes within this are the inclinometer's noise
   int write_period_s = 10;  // the map files are rewritten this often while it grows; 0: at the end
   bool overlay_scans = true;  // the virtual scans drawn in map.svg / map.png
   int queue = 8;              // virtual scans waiting for the SLAM; full: the oldest dropped
@@ -530,6 +531,7 @@ struct Map2dConfig {
     v.field("farthest_drop_overhangs", farthest_drop_overhangs);
     v.field("max_tilt_change_deg", max_tilt_change_deg, Range<double>{0.0, 90.0});
     v.field("segment_heading_sigma_deg", segment_heading_sigma_deg, Range<double>{0.0, 10.0});
+    v.field("faces_have_sides", faces_have_sides);
     v.field("min_observations", min_observations, Range<int>{1, 1000});
     v.field("wheelbase_m", wheelbase_m, Range<double>{0.0, 10.0});
     v.field("wheel_noise_m2_per_m", wheel_noise_m2_per_m, Range<double>{1e-8, 1.0});

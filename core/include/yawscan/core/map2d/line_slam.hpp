@@ -47,8 +47,10 @@ struct LineSlamConfig {
   // feature's line than when the feature was made, an observation is not that feature. The two
   // faces of a partition lie 10-20 cm apart, well inside each other's gate while the map is young;
   // taken for one they pull the robot by the wall's thickness or reject each other as ambiguous.
-  // false: any side (the paper's).
-  bool faces_have_sides = true;
+  // false: any side (the paper's; the default for 2D logs, where a hard side test on a poor pose
+  // estimate turned good pairings away: docs/map2d.md "EKF SLAM"). The daemon's
+  // map2d.faces_have_sides turns it on for virtual scans.
+  bool faces_have_sides = false;
   // Each observed segment's angle is no better than this (1 sigma, added to its alpha variance:
   // a turn about the robot): a virtual scan's lines are taken over the seconds of a 3D scan,
   // whose heading drift (the gyro's bias) turns each segment as a whole, whatever its points'
@@ -172,7 +174,8 @@ class LineSlam {
   void apply_prediction();
   void reanchor();
   void predict_features();
-  Candidate associate(std::size_t obs, double gate_chi2) const;
+  // The best candidate for observation `obs` within `gate_chi2`, the features in `skip` left out.
+  Candidate associate(std::size_t obs, double gate_chi2, std::span<const int> skip = {}) const;
   void integrate(const ObservedLine& obs, const Candidate& c);
   void extend(std::size_t feature, const ObservedLine& obs);
   void add_feature(const ObservedLine& obs);
@@ -207,7 +210,8 @@ class LineSlam {
   std::vector<Eigen::Vector2d> obs_dir_;  // cos, sin of each observed frame's heading
   std::vector<char> pending_obs_;
   std::vector<Assignment> assignments_;
-  std::vector<int> replaced_;  // features to remove this scan
+  std::vector<int> replaced_;            // features to remove this scan
+  static constexpr char kReplacing = 2;  // pending_obs_: added in place of a feature seen once
   Eigen::VectorXd delta_;
   Eigen::MatrixXd w_;  // capacity x 2
 };

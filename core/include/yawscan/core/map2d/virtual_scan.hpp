@@ -76,9 +76,10 @@ Pose2 planar(const StampedPose& pose);
 // watches.
 Eigen::Vector2d tilt(const StampedPose& pose);
 
-// The first line of `cloud` from which on the base's tilt (track poses, core::map2d::tilt) stays
+// The first line of `cloud` from which on the base's up axis (track poses, in the world) stays
 // within `max_tilt_change_rad` of the last line's; 0 when it always does or the bound is not
-// positive (see VirtualScanConfig::max_tilt_change_rad).
+// positive (see VirtualScanConfig::max_tilt_change_rad). A constant slope is steady at any
+// heading.
 std::uint32_t first_steady_line(const Cloud& cloud, double max_tilt_change_rad);
 
 // The virtual scan of `cloud` into `out` (cleared first; its capacity is reused). The reference
