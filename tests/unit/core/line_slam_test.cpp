@@ -753,9 +753,11 @@ TEST(LineSlam, TheOtherFaceOfAWallIsAnotherFeature) {
   EXPECT_EQ(features, 2u);
   EXPECT_NEAR(pose.y, 3.5, 1e-9);  // the odometry's, unchanged
   const auto [any_rep, any_as, any_pose, any_features] = run(false);
-  EXPECT_NE(any_as.outcome, LineSlam::Outcome::kAdded);  // taken for the south face
+  // Taken for the south face (by the recovery: nothing else in the scan passes the gate), the
+  // robot pulled by most of the wall's thickness.
+  EXPECT_EQ(any_as.outcome, LineSlam::Outcome::kMatched);
   EXPECT_EQ(any_features, 1u);
-  if (any_as.outcome == LineSlam::Outcome::kMatched) EXPECT_GT(std::abs(any_pose.y - 3.5), 0.05);
+  EXPECT_GT(std::abs(any_pose.y - 3.5), 0.05);
 }
 
 TEST(LineSlam, RecoversFromAnOdometryExcursionBeyondTheGate) {
