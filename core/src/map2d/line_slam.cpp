@@ -248,9 +248,9 @@ LineSlam::Candidate LineSlam::associate(std::size_t index, double gate_chi2,
     const double overlap =
         std::min(std::max(u0, u1), feature.s1) - std::max(std::min(u0, u1), feature.s0);
     if (!(overlap > config_.min_overlap_m) || overlap <= best.overlap) continue;
-    // The validation gate on the infinite lines, the observation turned to the feature's way.
     // The robot on the other side of the line than when the feature was made: the other face.
     if (config_.faces_have_sides && (pr.s * pr.x - pr.c * pr.y) * frames_[f].side < 0.0) continue;
+    // The validation gate on the infinite lines, the observation turned to the feature's way.
     const bool flip = pr.c * ce + pr.s * se < 0.0;
     const Cs e{obs.frame.x, obs.frame.y, flip ? -ce : ce, flip ? -se : se};
     const LinePairing pa = pairing_from({pr.x, pr.y, pr.c, pr.s}, e);

@@ -53,10 +53,10 @@ struct VirtualScanConfig {
   // end went farther: a door's lintel, a table's edge, a beam) gives no point: it is not a wall
   // standing on the floor, and a lintel would join the wall's segments across the door.
   bool farthest_drop_overhangs = false;
-  // The lines taken before the base's tilt last differed from the reference's by more than this
-  // (a step crossed during the scan) are left out: across the crossing the dead reckoning's
-  // heading is off by up to degrees (the wheels spin, the gyro is jolted), which bends the scan
-  // where the filter would take it for a precise view. 0: every line.
+  // The lines taken before the base's up axis (in the world) last differed from the reference
+  // line's by more than this (a step crossed during the scan) are left out: across the crossing the
+  // dead reckoning's heading is off by up to degrees (the wheels spin, the gyro is jolted), which
+  // bends the scan where the filter would take it for a precise view. 0: every line.
   double max_tilt_change_rad = 0.0;
 };
 
