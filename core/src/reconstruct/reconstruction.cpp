@@ -1,6 +1,7 @@
 #include "yawscan/core/reconstruct/reconstruction.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 namespace yawscan::core::reconstruct {
@@ -44,7 +45,34 @@ Cloud nearest_scans(const std::vector<Cloud>& model, const Eigen::Vector3d& p, i
   return out;
 }
 
+double path_length(const std::vector<Eigen::Vector2d>& path) {
+  double length = 0.0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) length += (path[i + 1] - path[i]).norm();
+  return length;
+}
+
 }  // namespace
+
+registration::OdometryBounds grown_bounds(const registration::OdometryBounds& base,
+                                          const registration::OdometryBounds& per_m,
+                                          double driven_m) {
+  registration::OdometryBounds b = base;
+  b.horizontal_m += driven_m * per_m.horizontal_m;
+  b.vertical_m += driven_m * per_m.vertical_m;
+  b.yaw_rad += driven_m * per_m.yaw_rad;
+  b.tilt_rad += driven_m * per_m.tilt_rad;
+  return b;
+}
+
+bool allowed_by(const registration::OdometryBounds& coarse,
+                const registration::OdometryBounds& fine, const Eigen::Isometry3d& guess,
+                const Eigen::Isometry3d& found) {
+  const Eigen::Isometry3d change = guess.inverse() * found;
+  const double moved = (found.translation() - guess.translation()).head<2>().norm();
+  const double turned = std::abs(std::atan2(change.linear()(1, 0), change.linear()(0, 0)));
+  return moved <= coarse.horizontal_m + fine.horizontal_m &&
+         turned <= coarse.yaw_rad + fine.yaw_rad;
+}
 
 const char* to_string(StopReason r) {
   switch (r) {
@@ -102,11 +130,11 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
     // Coarse to fine: thinned scans within the odometry's bounds first, then every selected
     // point within tight bounds about the coarse result.
     registration::PairConfig coarse = config_.registration;
-    const double driven = (odom.translation() - odometry_.back().translation()).norm();
-    coarse.bounds.horizontal_m += driven * config_.bounds_per_m.horizontal_m;
-    coarse.bounds.vertical_m += driven * config_.bounds_per_m.vertical_m;
-    coarse.bounds.yaw_rad += driven * config_.bounds_per_m.yaw_rad;
-    coarse.bounds.tilt_rad += driven * config_.bounds_per_m.tilt_rad;
+    // How far the robot drove: the path it was given (its turns count: the heading's error
+    // grows along it), at least the odometry's straight line.
+    const double driven = std::max((odom.translation() - odometry_.back().translation()).norm(),
+                                   path_length(driving_));
+    coarse.bounds = grown_bounds(config_.registration.bounds, config_.bounds_per_m, driven);
     coarse.selection.voxel_m = std::max(coarse.selection.voxel_m, config_.coarse_voxel_m);
     coarse.model_voxel_m = std::max(coarse.model_voxel_m, 0.5 * config_.coarse_voxel_m);
     const registration::PairResult first = registration::register_pair(reference, in_guess, coarse);
@@ -116,9 +144,13 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
     step.registration = registration::register_pair(reference, in_first, fine);
     step.registration.icp.iterations += first.icp.iterations;
     const auto& icp = step.registration.icp;
-    step.registered =
-        icp.correspondences >= config_.min_correspondences && icp.rmse_m <= config_.max_rmse_m;
-    pose = step.registered ? step.registration.reading_pose : guess;
+    // A result the odometry's bounds do not allow is a slide (along a corridor, a row of
+    // doors), however well it fits: refused like a poor fit.
+    const Eigen::Isometry3d& found = step.registration.reading_pose;
+    step.within_bounds = allowed_by(coarse.bounds, fine.bounds, guess, found);
+    step.registered = icp.correspondences >= config_.min_correspondences &&
+                      icp.rmse_m <= config_.max_rmse_m && step.within_bounds;
+    pose = step.registered ? found : guess;
   }
   step.pose = pose;
   model_.push_back(transformed(scan, pose * odom.inverse()));

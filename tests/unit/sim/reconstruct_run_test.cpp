@@ -26,9 +26,9 @@ ReconstructRun run_box(core::reconstruct::Strategy strategy) {
   config.strategy = strategy;
   config.grid_min = {-2, -2};
   config.grid_max = {6, 5};
-  core::reconstruct::Reconstruction loop(config);
   ReconstructRunConfig run;
-  run.scan.mount = default_mount();
+  match_scan(config.hex_map, run.scan);
+  core::reconstruct::Reconstruction loop(config);
   return run_reconstruction(caster, loop, run);
 }
 
@@ -78,6 +78,41 @@ TEST(ReconstructRun, TheFrontierBaselineRunsBehindTheSameLoop) {
   expect_inside_and_registered(r);
 }
 
+// The loop's scans: the LMS's fan at 0.5 deg, interlaced over two mirror revolutions (37.5 lines
+// per second), a line every 0.5 deg of the drive; the hexahedral map expects their density.
+TEST(ReconstructRun, TheLoopScansAtHalfADegreeAtTheInterlacedRate) {
+  EXPECT_DOUBLE_EQ(lms_line_period_s(181), 1.0 / 75.0);
+  EXPECT_DOUBLE_EQ(lms_line_period_s(361), 2.0 / 75.0);
+  const StaticScanConfig scan = reconstruction_scan();
+  EXPECT_EQ(scan.lines, 720);
+  EXPECT_EQ(scan.beams, 361);
+  EXPECT_DOUBLE_EQ(scan.line_period_s, 2.0 / 75.0);
+  EXPECT_NEAR(scan_duration_s(scan), 19.2, 1e-9);
+  core::reconstruct::HexMapConfig hex;
+  match_scan(hex, scan);
+  EXPECT_NEAR(hex.line_step_rad, 0.5 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_NEAR(hex.beam_step_rad, 0.5 * std::numbers::pi / 180.0, 1e-12);
+
+  // In the box room: neighbouring beams 0.5 deg apart, the last line 719 periods after the first.
+  auto w = world::load_named_world("box");
+  ASSERT_TRUE(w) << w.error().message;
+  const world::RayCaster caster(*w);
+  world::BeamModel beams({}, 1);
+  const Eigen::Isometry3d at(Eigen::Translation3d(2.0, 1.5, w->floor_z({2.0, 1.5})));
+  const StaticScan s = static_scan(caster, beams, scan, at);
+  const core::Cloud& c = s.cloud;
+  ASSERT_GT(c.size(), 200000u);
+  std::uint32_t last_line = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) last_line = std::max(last_line, c.line[i]);
+  EXPECT_EQ(last_line, 719u);
+  for (std::size_t i = 1; i < c.size(); ++i) {
+    if (c.line[i] != c.line[i - 1] || c.beam[i] != c.beam[i - 1] + 1) continue;
+    EXPECT_NEAR(c.phi_rad[i] - c.phi_rad[i - 1], 0.5 * std::numbers::pi / 180.0, 1e-6);
+    break;
+  }
+  EXPECT_NEAR(core::to_seconds(c.track.back().time - c.track.front().time), 719 * 2.0 / 75.0, 1e-6);
+}
+
 // The hexahedral map and the mobility grid share their cells: the grid reads each hex cell at
 // its middle, never at an edge where rounding picks either neighbour.
 TEST(ReconstructRun, TheHexMapsCellsAreTheGridsCells) {
@@ -90,7 +125,6 @@ TEST(ReconstructRun, TheHexMapsCellsAreTheGridsCells) {
   config.max_scans = 1;
   core::reconstruct::Reconstruction loop(config);
   ReconstructRunConfig run;
-  run.scan.mount = default_mount();
   const ReconstructRun r = run_reconstruction(caster, loop, run);
   ASSERT_EQ(r.scans.size(), 1u);
   const core::reconstruct::HexMap& hex = loop.last_hex_map();

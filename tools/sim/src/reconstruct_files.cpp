@@ -203,6 +203,7 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
                            {"rmse_m", s.registration.icp.rmse_m},
                            {"converged", s.registration.icp.converged},
                            {"accepted", s.registered},
+                           {"within_bounds", s.within_bounds},
                            {"correspondences", s.registration.icp.correspondences}};
     if (!s.done) {
       j["target"] = {s.plan.target.x(), s.plan.target.y()};

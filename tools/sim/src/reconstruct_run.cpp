@@ -1,5 +1,6 @@
 #include "yawscan/sim/reconstruct_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace yawscan::sim {
@@ -18,6 +19,20 @@ struct Pose2 {
 };
 
 }  // namespace
+
+StaticScanConfig reconstruction_scan() {
+  StaticScanConfig c;
+  c.mount = default_mount();
+  c.lines = 720;
+  c.beams = 361;
+  c.line_period_s = lms_line_period_s(c.beams);
+  return c;
+}
+
+void match_scan(core::reconstruct::HexMapConfig& hex, const StaticScanConfig& scan) {
+  hex.line_step_rad = core::turn_per_scan_rad(scan.mount.pattern) / std::max(1, scan.lines);
+  hex.beam_step_rad = M_PI / std::max(1, scan.beams - 1);
+}
 
 ReconstructRun run_reconstruction(const world::RayCaster& caster,
                                   core::reconstruct::Reconstruction& loop,
@@ -45,7 +60,7 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
     rec.time_s = t;
     rec.step = loop.add_scan(seen);
     rec.registered = rec.step.pose;
-    t += config.scan_duration_s;
+    t += scan_duration_s(config.scan);
     const bool done = rec.step.done;
     const std::vector<Eigen::Vector2d> path = rec.step.path;
     run.scans.push_back(std::move(rec));

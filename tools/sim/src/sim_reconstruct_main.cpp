@@ -19,7 +19,6 @@ int main(int argc, char** argv) {
   std::string world_name = "office", out = "yawscan-reconstruct", strategy = "paper";
   core::reconstruct::ReconstructionConfig loop;
   sim::ReconstructRunConfig run_config;
-  run_config.scan.mount = sim::default_mount();
   bool hex_maps = true, no_intensity = false, perfect = false;
   app.add_option("--world", world_name, "world name or YAML file")->capture_default_str();
   app.add_option("--out", out, "output directory")->capture_default_str();
@@ -34,9 +33,9 @@ int main(int argc, char** argv) {
   app.add_option("--min-gain", loop.planner.min_gain)->capture_default_str();
   app.add_option("--seed", run_config.seed, "the beams' noise")->capture_default_str();
   app.add_option("--beams", run_config.scan.beams,
-                 "beams per line over 180 deg (181: 1 deg, 361: 0.5 deg)")
+                 "beams per line over 180 deg (361: 0.5 deg, 181: 1 deg)")
       ->capture_default_str();
-  app.add_option("--lines", run_config.scan.lines, "lines per scan (360: one per degree)")
+  app.add_option("--lines", run_config.scan.lines, "lines per turn (720: one per 0.5 deg)")
       ->capture_default_str();
   app.add_option("--odometry-scale-error", run_config.odometry_scale_error)->capture_default_str();
   app.add_option("--odometry-yaw-error", run_config.odometry_yaw_error_rad_m, "rad per metre")
@@ -70,6 +69,8 @@ int main(int argc, char** argv) {
     loop.grid_min = bounds.min() - Eigen::Vector2d::Constant(2.0);
     loop.grid_max = bounds.max() + Eigen::Vector2d::Constant(2.0);
   }
+  run_config.scan.line_period_s = sim::lms_line_period_s(run_config.scan.beams);
+  sim::match_scan(loop.hex_map, run_config.scan);
   loop.registration.use_intensity = !no_intensity;
   loop.registration.icp.intensity_epsilon = intensity_epsilon;
   if (perfect) {

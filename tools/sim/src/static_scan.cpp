@@ -1,5 +1,6 @@
 #include "yawscan/sim/static_scan.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -10,6 +11,15 @@ core::ScannerMount default_mount() {
   m.drive_in_base.translation() = Eigen::Vector3d(0.1, 0.0, 0.55);
   m.lms_in_drive = Eigen::Vector3d(0.0, 0.0, 0.1);
   return m;
+}
+
+double lms_line_period_s(int beams) {
+  const int revolutions = std::max(1, int(std::lround((beams - 1) / 180.0)));
+  return revolutions / 75.0;
+}
+
+double scan_duration_s(const StaticScanConfig& config) {
+  return config.lines * config.line_period_s;
 }
 
 StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,

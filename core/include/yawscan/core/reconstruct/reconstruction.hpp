@@ -50,7 +50,8 @@ struct ReconstructionConfig {
   bool register_scans = true;  // false: the odometry's pose stands (to measure the planner alone)
   DynamicMaskConfig mask;
   registration::PairConfig registration = loop_registration();
-  // A registration is refused (the odometry's guess stands) with fewer pairs or a larger RMS.
+  // A registration is refused (the odometry's guess stands) with fewer pairs or a larger RMS,
+  // or when it moved the guess further than the odometry's bounds (grown_bounds()) allow.
   std::size_t min_correspondences = 300;
   double max_rmse_m = 0.05;
   HexMapConfig hex_map = loop_hex_map();
@@ -58,8 +59,8 @@ struct ReconstructionConfig {
   PathConfig path;
   FrontierConfig frontier;
   Eigen::Vector2d grid_min{-25, -25}, grid_max{25, 25};  // the mobility grid's extent (world)
-  // The odometry's error bounds for the modified ICP grow with the distance driven since the
-  // last scan: registration.bounds + this per metre (horizontal, vertical, yaw, tilt).
+  // The odometry's error bounds for the modified ICP grow with the path driven since the last
+  // scan: registration.bounds + this per metre (horizontal, vertical, yaw, tilt; grown_bounds()).
   registration::OdometryBounds bounds_per_m{0.05, 0.0, 0.0175, 0.0};
   double coarse_voxel_m = 0.25;  // the coarse pass's reading thinning (its model: half this)
   registration::OdometryBounds fine_bounds{0.05, 0.02, 0.0175, 0.0087};  // the fine pass's
@@ -83,6 +84,7 @@ struct ReconstructionStep {
   Eigen::Isometry3d pose;                 // its registered (localised) base pose
   registration::PairResult registration;  // empty for the first scan
   bool registered = false;            // false: first scan, or refused (the odometry's pose kept)
+  bool within_bounds = false;         // the registered pose is one the odometry's bounds allow
   std::size_t masked = 0;             // points removed as movers
   Plan plan;                          // the chosen position (plan.decision: how)
   std::vector<Eigen::Vector2d> path;  // to it, from the registered position
@@ -116,6 +118,18 @@ class Reconstruction {
   std::vector<Eigen::Vector2d> visited_;
   std::vector<Eigen::Vector2d> driving_;  // the path planned at the last step, driven since
 };
+
+// The odometry's error bounds after driving a path of `driven_m` metres: `base` plus `per_m` per
+// metre.
+registration::OdometryBounds grown_bounds(const registration::OdometryBounds& base,
+                                          const registration::OdometryBounds& per_m,
+                                          double driven_m);
+
+// Whether a registration that moved the odometry's `guess` to `found` stays within what the coarse
+// pass's bounds and the fine pass's allow (horizontally and in heading).
+bool allowed_by(const registration::OdometryBounds& coarse,
+                const registration::OdometryBounds& fine, const Eigen::Isometry3d& guess,
+                const Eigen::Isometry3d& found);
 
 // The cloud moved rigidly by `t` (world points, origin and track; sensor points unchanged).
 Cloud transformed(const Cloud& cloud, const Eigen::Isometry3d& t);

@@ -18,11 +18,18 @@
 
 namespace yawscan::sim {
 
+// The scans the loop takes: the fan at 0.5 deg (361 beams) and a line every 0.5 deg of the drive
+// (720 per turn), 19.2 s per scan. Coverage is judged at 3 cm: at 1 deg a surface 6 m away is
+// sampled every 10 cm and most of it is more than 3 cm from a point; at 0.5 deg, every 5 cm.
+StaticScanConfig reconstruction_scan();
+
+// The hexahedral map's expected point density (HexMapConfig's line and beam steps) for `scan`.
+void match_scan(core::reconstruct::HexMapConfig& hex, const StaticScanConfig& scan);
+
 struct ReconstructRunConfig {
-  StaticScanConfig scan;  // mount, lines, beams (time_s is set per scan)
+  StaticScanConfig scan = reconstruction_scan();  // mount, lines, beams (time_s set per scan)
   double speed_m_s = 0.3;
   double turn_rad_s = 0.5;
-  double scan_duration_s = 4.8;            // one turn of the drive
   double odometry_scale_error = 0.02;      // distance driven reads this much long
   double odometry_yaw_error_rad_m = 0.01;  // heading error per metre driven
   std::uint32_t seed = 1;                  // the beams' noise

@@ -29,6 +29,14 @@ struct StaticScanConfig {
   double line_period_s = 1.0 / 75.0;
 };
 
+// The LMS 2xx measures each mirror revolution (75 Hz) on a 1 deg raster; a finer fan is
+// interlaced over revolutions (0.5 deg: two, offset by half a degree), so a 361-beam line takes
+// 1/37.5 s.
+double lms_line_period_s(int beams);
+
+// A whole scan's duration: every line at its period.
+double scan_duration_s(const StaticScanConfig& config);
+
 // Which points hit a person (for the masking figures): one flag per cloud point.
 struct StaticScan {
   core::Cloud cloud;

@@ -1,0 +1,57 @@
+// The reconstruction loop's registration bounds (core/reconstruct/reconstruction.hpp): they grow
+// with the path driven, and a registered pose further from the odometry's guess than they allow
+// is refused. The loop itself runs on the simulated robot: tests/unit/sim/reconstruct_run_test.cpp.
+#include "yawscan/core/reconstruct/reconstruction.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace yawscan::core::reconstruct {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Eigen::Isometry3d planar(double x, double y, double yaw) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(x, y, 0.3);
+  return t;
+}
+
+TEST(ReconstructionBounds, GrowPerMetreOfThePathDriven) {
+  const registration::OdometryBounds base{0.2, 0.03, 5 * kDeg, 2 * kDeg};
+  const registration::OdometryBounds per_m{0.05, 0.01, 1 * kDeg, 0.5 * kDeg};
+  const registration::OdometryBounds none = grown_bounds(base, per_m, 0.0);
+  EXPECT_DOUBLE_EQ(none.horizontal_m, 0.2);
+  EXPECT_DOUBLE_EQ(none.yaw_rad, 5 * kDeg);
+  const registration::OdometryBounds b = grown_bounds(base, per_m, 10.0);
+  EXPECT_DOUBLE_EQ(b.horizontal_m, 0.7);
+  EXPECT_DOUBLE_EQ(b.vertical_m, 0.13);
+  EXPECT_NEAR(b.yaw_rad, 15 * kDeg, 1e-12);
+  EXPECT_NEAR(b.tilt_rad, 7 * kDeg, 1e-12);
+}
+
+TEST(ReconstructionBounds, ARegistrationFurtherThanTheyAllowIsRefused) {
+  const registration::OdometryBounds coarse{0.5, 0.03, 8 * kDeg, 2 * kDeg};
+  const registration::OdometryBounds fine{0.05, 0.02, 1 * kDeg, 0.5 * kDeg};
+  const Eigen::Isometry3d guess = planar(4.0, 2.0, 30 * kDeg);
+  EXPECT_TRUE(allowed_by(coarse, fine, guess, guess));
+  // Within both passes together: 0.54 m and 8.9 deg.
+  EXPECT_TRUE(allowed_by(coarse, fine, guess, planar(4.0 + 0.54, 2.0, 38.9 * kDeg)));
+  EXPECT_TRUE(allowed_by(coarse, fine, guess, planar(4.0, 2.0 - 0.54, 21.1 * kDeg)));
+  // A slide along a corridor, a turn too far either way.
+  EXPECT_FALSE(allowed_by(coarse, fine, guess, planar(4.0 + 0.56, 2.0, 30 * kDeg)));
+  EXPECT_FALSE(allowed_by(coarse, fine, guess, planar(4.0, 2.0, 39.1 * kDeg)));
+  EXPECT_FALSE(allowed_by(coarse, fine, guess, planar(4.0, 2.0, 20.9 * kDeg)));
+  // Across the heading's wrap: -179 deg is 2 deg from 179 deg.
+  const Eigen::Isometry3d back = planar(0.0, 0.0, 179 * kDeg);
+  EXPECT_TRUE(allowed_by(coarse, fine, back, planar(0.0, 0.0, -179 * kDeg)));
+  // The height is the vertical bound's, not the horizontal's.
+  Eigen::Isometry3d up = guess;
+  up.translation().z() += 1.0;
+  EXPECT_TRUE(allowed_by(coarse, fine, guess, up));
+}
+
+}  // namespace
+}  // namespace yawscan::core::reconstruct
