@@ -167,8 +167,14 @@ void BM_PlanNext(benchmark::State& state) {
     reconstruct::TopologicalMap topology;
     topology.add_scan(first);
     topology.add_scan(m);
-    const reconstruct::Plan plan = topology.next(m);
-    const auto path = grid.path(drive.translation().head<2>(), plan.target);
+    // Equation 3's range cost by the path the robot would drive, as the loop plans.
+    const Eigen::Vector2d here = drive.translation().head<2>();
+    const std::vector<float> field = grid.distances(here);
+    const reconstruct::Travel travel = [&](const Eigen::Vector2d& p) {
+      return grid.travel(field, p, reconstruct::PathConfig{}.goal_tolerance_m);
+    };
+    const reconstruct::Plan plan = topology.next(m, travel);
+    const auto path = grid.path(here, plan.target);
     waypoints = path ? path->size() : 0;
     benchmark::DoNotOptimize(plan.target.data());
   }

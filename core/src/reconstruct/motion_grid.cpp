@@ -190,11 +190,63 @@ std::optional<std::vector<Eigen::Vector2d>> MotionGrid::path(const Eigen::Vector
   return out;
 }
 
+std::vector<float> MotionGrid::distances(const Eigen::Vector2d& from) const {
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> d(cells_.size(), inf);
+  const int start = cell_of(from);
+  if (start < 0) return d;
+  // Dijkstra over free cells (8 neighbours, no corner cutting, as the paths).
+  using Item = std::pair<float, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  d[std::size_t(start)] = 0.0f;
+  open.push({0.0f, start});
+  const float diagonal = float(cell_m_ * std::sqrt(2.0)), straight = float(cell_m_);
+  while (!open.empty()) {
+    const auto [dist, c] = open.top();
+    open.pop();
+    if (dist > d[std::size_t(c)]) continue;
+    const int x = c % width_, y = c / width_;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= width_ || ny >= height_) continue;
+        const int k = ny * width_ + nx;
+        if (!passable(k)) continue;
+        if (dx != 0 && dy != 0 && (!passable(y * width_ + nx) || !passable(ny * width_ + x)))
+          continue;
+        const float nd = dist + ((dx != 0 && dy != 0) ? diagonal : straight);
+        if (nd < d[std::size_t(k)]) {
+          d[std::size_t(k)] = nd;
+          open.push({nd, k});
+        }
+      }
+  }
+  return d;
+}
+
+double MotionGrid::travel(const std::vector<float>& field, const Eigen::Vector2d& to,
+                          double tolerance_m) const {
+  double best = std::numeric_limits<double>::infinity();
+  const int c = cell_of(to);
+  if (c < 0 || field.size() != cells_.size()) return best;
+  if (passable(c)) return double(field[std::size_t(c)]);
+  const int reach = int(std::ceil(tolerance_m / cell_m_));
+  const int x = c % width_, y = c / width_;
+  for (int dy = -reach; dy <= reach; ++dy)
+    for (int dx = -reach; dx <= reach; ++dx) {
+      const int nx = x + dx, ny = y + dy;
+      if (nx < 0 || ny < 0 || nx >= width_ || ny >= height_) continue;
+      const int k = ny * width_ + nx;
+      const double gap = (centre(k) - to).norm();
+      if (!passable(k) || gap > tolerance_m) continue;
+      best = std::min(best, double(field[std::size_t(k)]) + gap);
+    }
+  return best;
+}
+
 std::optional<Eigen::Vector2d> MotionGrid::nearest_frontier(
     const Eigen::Vector2d& from, const std::vector<Eigen::Vector2d>& visited,
     const FrontierConfig& config) const {
-  const int start = cell_of(from);
-  if (start < 0) return std::nullopt;
   auto frontier = [&](int c) {
     if (!passable(c)) return false;
     const int x = c % width_, y = c / width_;
@@ -208,48 +260,29 @@ std::optional<Eigen::Vector2d> MotionGrid::nearest_frontier(
   };
   const double min2 = config.min_distance_m * config.min_distance_m;
   const double rep2 = config.repeat_radius_m * config.repeat_radius_m;
-  // Dijkstra over free cells (8 neighbours): the first qualifying frontier cell is the nearest.
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> d(cells_.size(), inf);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-  d[std::size_t(start)] = 0.0;
-  open.push({0.0, start});
-  while (!open.empty()) {
-    const auto [dist, c] = open.top();
-    open.pop();
-    if (dist > d[std::size_t(c)]) continue;
+  // The qualifying frontier cell nearest by path length (ties: the lower cell index).
+  const std::vector<float> d = distances(from);
+  int best = -1;
+  for (int c = 0; c < int(cells_.size()); ++c) {
+    if (!std::isfinite(d[std::size_t(c)]) ||
+        (best >= 0 && d[std::size_t(c)] >= d[std::size_t(best)]))
+      continue;
     const Eigen::Vector2d p = centre(c);
-    if (frontier(c) && (p - from).squaredNorm() >= min2) {
-      int around = 0;
-      const int x = c % width_, y = c / width_;
-      for (int dy = -2; dy <= 2; ++dy)
-        for (int dx = -2; dx <= 2; ++dx) {
-          const int nx = x + dx, ny = y + dy;
-          if (nx >= 0 && ny >= 0 && nx < width_ && ny < height_ && frontier(ny * width_ + nx))
-            ++around;
-        }
-      bool near_visited = false;
-      for (const Eigen::Vector2d& v : visited) near_visited |= (v - p).squaredNorm() < rep2;
-      if (around >= config.min_cells && !near_visited) return p;
-    }
+    if (!frontier(c) || (p - from).squaredNorm() < min2) continue;
+    int around = 0;
     const int x = c % width_, y = c / width_;
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
         const int nx = x + dx, ny = y + dy;
-        if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= width_ || ny >= height_) continue;
-        const int k = ny * width_ + nx;
-        if (!passable(k)) continue;
-        if (dx != 0 && dy != 0 && (!passable(y * width_ + nx) || !passable(ny * width_ + x)))
-          continue;  // no corner cutting, as the paths
-        const double nd = dist + cell_m_ * ((dx != 0 && dy != 0) ? std::sqrt(2.0) : 1.0);
-        if (nd < d[std::size_t(k)]) {
-          d[std::size_t(k)] = nd;
-          open.push({nd, k});
-        }
+        if (nx >= 0 && ny >= 0 && nx < width_ && ny < height_ && frontier(ny * width_ + nx))
+          ++around;
       }
+    bool near_visited = false;
+    for (const Eigen::Vector2d& v : visited) near_visited |= (v - p).squaredNorm() < rep2;
+    if (around >= config.min_cells && !near_visited) best = c;
   }
-  return std::nullopt;
+  if (best < 0) return std::nullopt;
+  return centre(best);
 }
 
 }  // namespace yawscan::core::reconstruct

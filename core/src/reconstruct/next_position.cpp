@@ -66,6 +66,10 @@ double reliable_range_weight(double r, const PlannerConfig& c) {
   return range_reliability(r, c) * overlap_reliability(r, c);
 }
 
+double range_cost_weight(double r, const PlannerConfig& c) {
+  return c.scan_cost_m > 0.0 ? c.scan_cost_m / (std::max(0.0, r) + c.scan_cost_m) : 1.0;
+}
+
 const char* to_string(Decision d) {
   switch (d) {
     case Decision::kBest:
@@ -86,17 +90,29 @@ int tree_of(const Eigen::Vector2d& d) {
 }
 
 std::vector<float> position_scores(const HexMap& map, const PlannerConfig& config,
-                                   const ScanNode* node) {
+                                   const ScanNode* node, const Travel& travel) {
   std::vector<float> e(map.coverage.size(), 0.0f);
   if (map.scanner_cell < 0) return e;
-  const float s_max =
-      map.coverage.empty() ? 0.0f : *std::max_element(map.coverage.begin(), map.coverage.end());
-  if (s_max <= 0.0f) return e;
   const Eigen::Vector2d here = map.centre(map.scanner_cell);
+  // Equation 3 unnormalised, then k = 1 / its maximum; equation 4 weighs it by f(θ).
+  double e_max = 0.0;
   for (std::size_t c = 0; c < e.size(); ++c) {
     if (map.coverage[c] <= 0.0f) continue;
+    const Eigen::Vector2d p = map.centre(int(c));
+    const double r = (p - here).norm();
+    const double reliable = reliable_range_weight(r, config);
+    if (reliable <= 0.0) continue;
+    const double driven = travel ? travel(p) : r;
+    if (!std::isfinite(driven)) continue;
+    const double v = reliable * range_cost_weight(driven, config) * double(map.coverage[c]);
+    e[c] = float(v);
+    e_max = std::max(e_max, v);
+  }
+  if (e_max <= 0.0) return std::vector<float>(e.size(), 0.0f);
+  for (std::size_t c = 0; c < e.size(); ++c) {
+    if (e[c] <= 0.0f) continue;
     const Eigen::Vector2d d = map.centre(int(c)) - here;
-    double v = reliable_range_weight(d.norm(), config) * double(map.coverage[c]) / double(s_max);
+    double v = double(e[c]) / e_max;
     if (node) v *= connection(*node, std::atan2(d.y(), d.x()), config);
     e[c] = float(v);
   }
@@ -191,13 +207,13 @@ void TopologicalMap::add_scan(const HexMap& map) {
   }
 }
 
-Plan TopologicalMap::next(const HexMap& map) const {
+Plan TopologicalMap::next(const HexMap& map, const Travel& travel) const {
   Plan plan;
   if (nodes_.empty() || map.scanner_cell < 0) return plan;
   const ScanNode& current = nodes_.back();
   const Eigen::Vector2d here = current.position;
   // Equation 4 over the current scan; the best cell in an open tree that does not repeat.
-  const std::vector<float> e = position_scores(map, config_, &current);
+  const std::vector<float> e = position_scores(map, config_, &current, travel);
   std::vector<std::size_t> order;
   for (std::size_t c = 0; c < e.size(); ++c)
     if (e[c] > 0.0f) order.push_back(c);
@@ -222,23 +238,26 @@ Plan TopologicalMap::next(const HexMap& map) const {
     plan.tree = tree_of(p - here);
     return plan;
   }
-  // A dead end: back to the nearest open tree — the kept candidate nearest to the robot, of
-  // whichever node keeps it.
-  double best_d = 0.0;
+  // A dead end: back to the nearest open tree — the kept candidate nearest to the robot (by
+  // `travel` where given; those no path reaches come last, by the straight line, so that the loop
+  // rejects them), of whichever node keeps it.
+  std::pair<bool, double> best{true, 0.0};  // (no path, distance)
   for (std::size_t i = 0; i < nodes_.size(); ++i)
     for (int t = 0; t < 8; ++t) {
       if (!nodes_[i].open[std::size_t(t)]) continue;
       for (const Candidate& k : nodes_[i].candidates[std::size_t(t)]) {
         if (repeats(k.position)) continue;
-        const double d = (k.position - here).norm();
-        if (plan.decision == Decision::kGoBack && d >= best_d) continue;
+        const double line = (k.position - here).norm();
+        const double d = travel ? travel(k.position) : line;
+        const std::pair<bool, double> key{!std::isfinite(d), std::isfinite(d) ? d : line};
+        if (plan.decision == Decision::kGoBack && key >= best) continue;
         plan.decision = Decision::kGoBack;
         plan.target = k.position;
         plan.score = k.gain;
         plan.gain = k.gain;
         plan.node = int(i);
         plan.tree = t;
-        best_d = d;
+        best = key;
       }
     }
   return plan;

@@ -186,10 +186,19 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   }
   // §4.2 / §6.2 (or the frontier), then a path; unreachable targets are dropped and replaced.
   step.stop_reason = StopReason::kUnreachable;
+  // Equation 3's r as the robot would drive it: path lengths over the mobility grid.
+  Travel travel;
+  std::vector<float> field;
+  if (config_.plan_by_path) {
+    field = grid_.distances(here);
+    travel = [&](const Eigen::Vector2d& p) {
+      return grid_.travel(field, p, config_.path.goal_tolerance_m);
+    };
+  }
   for (int attempt = 0; attempt < config_.max_rejections; ++attempt) {
     Plan plan;
     if (config_.strategy == Strategy::kPaper) {
-      plan = topology_.next(hex_);
+      plan = topology_.next(hex_, travel);
     } else if (auto f = grid_.nearest_frontier(here, visited_, config_.frontier)) {
       plan.decision = Decision::kBest;
       plan.target = *f;

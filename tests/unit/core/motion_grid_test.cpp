@@ -1,10 +1,13 @@
 // The mobility grid (core/reconstruct/motion_grid.hpp): hexahedral maps merged (blocked wins,
 // movable over possibly movable over unseen), A* around a wall through its gap with straightened
 // waypoints on free cells, no path into an enclosed space, a blocked goal reached within the
-// tolerance, the nearest frontier by path length, and the robot's own track kept free.
+// tolerance, path lengths round the wall, the nearest frontier by path length, and the robot's own
+// track kept free.
 #include "yawscan/core/reconstruct/motion_grid.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace yawscan::core::reconstruct {
 namespace {
@@ -79,6 +82,32 @@ TEST(MotionGrid, NoPathIntoAnEnclosedSpaceAndBlockedGoalsWithinTolerance) {
   const auto near = g.path({2.0, 2.0}, {4.75, 2.0});
   ASSERT_TRUE(near);
   EXPECT_LE((near->back() - Eigen::Vector2d(4.75, 2.0)).norm(), PathConfig{}.goal_tolerance_m);
+}
+
+TEST(MotionGrid, PathLengthsGoRoundTheWallAndEndBesideABlockedGoal) {
+  MotionGrid g({0, 0}, {10, 10}, 0.1);
+  g.merge(walled_map());
+  const std::vector<float> d = g.distances({2.0, 2.0});
+  ASSERT_EQ(d.size(), std::size_t(g.width() * g.height()));
+  EXPECT_FLOAT_EQ(d[std::size_t(g.cell_of({2.0, 2.0}))], 0.0f);
+  // Free on the same side: about the straight line (8 neighbours: at most 8 % longer).
+  const double same = g.travel(d, {4.0, 2.0}, 0.4);
+  EXPECT_GE(same, 2.0 - 1e-6);
+  EXPECT_LE(same, 2.0 * 1.09);
+  // Behind the wall: through the gap at y 8..9, as the path.
+  const double behind = g.travel(d, {7.0, 2.0}, 0.4);
+  EXPECT_GT(behind, 2.0 * std::hypot(3.0, 6.0));
+  EXPECT_LT(behind, 1.2 * 2.0 * std::hypot(3.0, 6.5));
+  // A goal on the wall: the nearest free cell within the tolerance, plus the gap (from the start
+  // cell's centre, 2.05).
+  const double on_wall = g.travel(d, {4.75, 2.0}, 0.4);
+  EXPECT_GT(on_wall, 2.65);
+  EXPECT_LT(on_wall, 2.8);
+  // Unseen space, beyond the tolerance of any free cell, and outside the grid: no path.
+  EXPECT_TRUE(std::isinf(g.travel(d, {9.8, 2.0}, 0.4)));
+  EXPECT_TRUE(std::isinf(g.travel(d, {5.0, 2.0}, 0.1)));
+  EXPECT_TRUE(std::isinf(g.travel(d, {20.0, 2.0}, 0.4)));
+  EXPECT_TRUE(std::isinf(d[std::size_t(g.cell_of({9.5, 2.0}))]));
 }
 
 TEST(MotionGrid, FindsTheNearestFrontierByPathLength) {

@@ -1,13 +1,15 @@
 // The next scanning position (paper 000 §4.2, §6.2) on hand-made hexahedral maps: R(r) and its
-// two factors, the 8 direction trees, equation 4's weighting of open directions, and the rules —
+// two factors, equation 3's range cost (by the straight line or the path the robot would drive),
+// the 8 direction trees, equation 4's weighting of open directions, and the rules —
 // the best position, the second best when the best repeats a node, going back to the nearest open
-// tree from a dead end, erasing trees by later scans, never proposing a rejected target, stopping
-// when no tree is left.
+// tree (by the path) from a dead end, erasing trees by later scans, never proposing a rejected
+// target, stopping when no tree is left.
 #include "yawscan/core/reconstruct/next_position.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 namespace yawscan::core::reconstruct {
 namespace {
@@ -97,6 +99,54 @@ TEST(NextPosition, EquationFourWeighsErasedDirectionsDown) {
   EXPECT_NEAR(open[std::size_t(m.cell_of(4.0, 0.0))], 1.0, 1e-6);
 }
 
+// Equation 3's r: a position's gain per time, the drive there plus a scan (scan_cost_m).
+TEST(NextPosition, ANearPositionBeatsAFarOneWithALittleMoreToSee) {
+  HexMap m = flat_map({0, 0});
+  put(m, 3.0, 0.0, 1000.0f);  // east, 3 m
+  put(m, 0.0, 6.0, 1400.0f);  // north, 6 m: 40 % more, twice as far
+  PlannerConfig by_gain;
+  by_gain.scan_cost_m = 0.0;
+  TopologicalMap plain(by_gain);
+  plain.add_scan(m);
+  EXPECT_NEAR((plain.next(m).target - Eigen::Vector2d(0.0, 6.0)).norm(), 0.0, 0.1);
+  TopologicalMap timed;  // scan_cost_m 6: 1000 * 6 / 9 = 667 against 1400 * 6 / 12 = 700
+  timed.add_scan(m);
+  EXPECT_NEAR((timed.next(m).target - Eigen::Vector2d(0.0, 6.0)).norm(), 0.0, 0.1);
+  put(m, 0.0, 6.0, 1200.0f);  // 600 now: the near one wins
+  TopologicalMap again;
+  again.add_scan(m);
+  EXPECT_NEAR((again.next(m).target - Eigen::Vector2d(3.0, 0.0)).norm(), 0.0, 0.1);
+  EXPECT_NEAR(range_cost_weight(3.0, again.config()), 6.0 / 9.0, 1e-12);
+  EXPECT_DOUBLE_EQ(range_cost_weight(3.0, by_gain), 1.0);
+  // E stays in [0, 1]: k normalises the best cell to 1.
+  const auto e3 = position_scores(m, again.config(), nullptr);
+  EXPECT_NEAR(e3[std::size_t(m.cell_of(3.0, 0.0))], 1.0, 1e-6);
+  EXPECT_NEAR(e3[std::size_t(m.cell_of(0.0, 6.0))], 600.0 / 666.67, 1e-3);
+}
+
+// With the path the robot would drive: a room behind a wall is as far as the way round, and a
+// position no path reaches is never proposed.
+TEST(NextPosition, ThePathsLengthIsTheRangesCost) {
+  HexMap m = flat_map({0, 0});
+  put(m, 3.0, 0.0, 1000.0f);
+  put(m, 0.0, 3.0, 900.0f);
+  TopologicalMap topo;
+  topo.add_scan(m);
+  EXPECT_NEAR((topo.next(m).target - Eigen::Vector2d(3.0, 0.0)).norm(), 0.0, 0.1);
+  // East lies behind a wall, 12 m round it: north wins.
+  const Travel round = [](const Eigen::Vector2d& p) { return p.x() > 1.0 ? 12.0 : p.norm(); };
+  const Plan p = topo.next(m, round);
+  EXPECT_EQ(p.decision, Decision::kBest);
+  EXPECT_NEAR((p.target - Eigen::Vector2d(0.0, 3.0)).norm(), 0.0, 0.1);
+  // North unreachable as well: only east is left.
+  const Travel walled = [](const Eigen::Vector2d& q) {
+    return q.x() > 1.0 ? 12.0 : std::numeric_limits<double>::infinity();
+  };
+  EXPECT_NEAR((topo.next(m, walled).target - Eigen::Vector2d(3.0, 0.0)).norm(), 0.0, 0.1);
+  const auto e = position_scores(m, topo.config(), nullptr, walled);
+  EXPECT_EQ(e[std::size_t(m.cell_of(0.0, 3.0))], 0.0f);
+}
+
 TEST(NextPosition, TakesTheSecondBestWhenTheBestRepeatsANode) {
   // The first scan at the origin; the second at (5, 0), beyond the reach that would erase the
   // trees between them. From there the best cell is back near the origin (it repeats node 0), so
@@ -151,6 +201,40 @@ TEST(NextPosition, GoesBackToTheNearestOpenTreeFromADeadEnd) {
   EXPECT_EQ(p.node, 0);
   EXPECT_EQ(p.tree, 2);
   EXPECT_NEAR((p.target - Eigen::Vector2d(0.0, 4.0)).norm(), 0.0, 0.1);
+}
+
+// Going back by the path: the kept candidate nearest by the way there, one no path reaches last.
+TEST(NextPosition, GoesBackToTheOpenTreeNearestByThePath) {
+  TopologicalMap topo;
+  HexMap first = flat_map({0, 0});
+  put(first, 0.0, 4.0, 400.0f);   // north of node 0
+  put(first, 0.0, -3.0, 400.0f);  // south of node 0
+  put(first, 4.0, 0.0, 1000.0f);
+  topo.add_scan(first);
+  HexMap second = flat_map({9.0, 0.0});  // both still to be seen, too far to gain from here
+  put(second, 0.0, 4.0, 400.0f);
+  put(second, 0.0, -3.0, 400.0f);
+  topo.add_scan(second);
+  // By the straight line south (9.5 m) is nearer than north (9.8 m) ...
+  EXPECT_NEAR((topo.next(second).target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
+  // ... but the way south is 20 m long: north.
+  const Travel long_south = [](const Eigen::Vector2d& p) {
+    return p.y() < 0.0 ? 20.0 : (p - Eigen::Vector2d(9.0, 0.0)).norm();
+  };
+  const Plan p = topo.next(second, long_south);
+  EXPECT_EQ(p.decision, Decision::kGoBack);
+  EXPECT_NEAR((p.target - Eigen::Vector2d(0.0, 4.0)).norm(), 0.0, 0.1);
+  // No path north: south, however long; no path anywhere: the nearest by the line, to reject.
+  const Travel no_north = [](const Eigen::Vector2d& q) {
+    return q.y() > 0.0 ? std::numeric_limits<double>::infinity() : 20.0;
+  };
+  EXPECT_NEAR((topo.next(second, no_north).target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
+  const Travel none = [](const Eigen::Vector2d&) {
+    return std::numeric_limits<double>::infinity();
+  };
+  const Plan blind = topo.next(second, none);
+  EXPECT_EQ(blind.decision, Decision::kGoBack);
+  EXPECT_NEAR((blind.target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
 }
 
 TEST(NextPosition, LaterScansEraseKeptCandidatesAndTheLoopStops) {

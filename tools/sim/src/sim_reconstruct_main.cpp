@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
   app.add_option("--reliable-range", loop.planner.reliable_range_m)->capture_default_str();
   app.add_option("--max-range", loop.planner.max_range_m)->capture_default_str();
   app.add_option("--min-gain", loop.planner.min_gain)->capture_default_str();
+  app.add_option("--scan-cost", loop.planner.scan_cost_m,
+                 "a scan's time as metres driven: eq. 3 weighs a position r away by "
+                 "scan_cost / (r + scan_cost); 0: not at all")
+      ->capture_default_str();
   app.add_option("--seed", run_config.seed, "the beams' noise")->capture_default_str();
   app.add_option("--beams", run_config.scan.beams,
                  "beams per line over 180 deg (361: 0.5 deg, 181: 1 deg)")

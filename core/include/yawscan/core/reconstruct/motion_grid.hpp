@@ -50,6 +50,13 @@ class MotionGrid {
   std::optional<std::vector<Eigen::Vector2d>> path(const Eigen::Vector2d& from,
                                                    const Eigen::Vector2d& to,
                                                    const PathConfig& config = {}) const;
+  // Path lengths from `from` to every cell over free cells (8 neighbours, no corner cutting, no
+  // clearance cost); infinity where no path leads.
+  std::vector<float> distances(const Eigen::Vector2d& from) const;
+  // The path length to `to` by `field` (distances()): its own if free, else that of the best free
+  // cell within `tolerance_m` plus the gap (as path() ends); infinity when none.
+  double travel(const std::vector<float>& field, const Eigen::Vector2d& to,
+                double tolerance_m) const;
   // The nearest frontier by path length, excluding positions near `visited`.
   std::optional<Eigen::Vector2d> nearest_frontier(const Eigen::Vector2d& from,
                                                   const std::vector<Eigen::Vector2d>& visited,

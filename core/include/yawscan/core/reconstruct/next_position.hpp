@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -38,12 +39,18 @@ struct PlannerConfig {
   double repeat_radius_m = 1.0;   // a position this close to a node repeats it
   double erase_reach_m = 4.0;     // a later scan this close in a tree's sector erases the tree
   int candidates_per_tree = 6;    // kept per tree for going back (best first, spread apart)
+  // Equation 3's r: a position r away costs the drive there plus a scan, which takes as long as
+  // driving `scan_cost_m` (19.2 s at 0.3 m/s); E weighs R·S by scan_cost_m / (r + scan_cost_m),
+  // the gain per time. 0: E is R·S alone.
+  double scan_cost_m = 6.0;
 };
 
 // R(r) and its two factors.
 double range_reliability(double r, const PlannerConfig& c);
 double overlap_reliability(double r, const PlannerConfig& c);
 double reliable_range_weight(double r, const PlannerConfig& c);
+// Equation 3's weight of the range itself: scan_cost_m / (r + scan_cost_m) (1 when it is 0).
+double range_cost_weight(double r, const PlannerConfig& c);
 
 struct Candidate {
   Eigen::Vector2d position{0, 0};
@@ -68,9 +75,14 @@ struct Plan {
   int tree = -1;
 };
 
-// Scores of every cell of `map` by equation 3 (connection = nullptr) or 4.
+// How far the robot drives to a position (the mobility grid's path length; infinity: no path).
+// Empty: the straight line from the scanner.
+using Travel = std::function<double(const Eigen::Vector2d&)>;
+
+// Scores of every cell of `map` by equation 3 (connection = nullptr) or 4; the range cost's r is
+// `travel`'s where given (R(r) stays the scanner's range), and a cell no path reaches scores 0.
 std::vector<float> position_scores(const HexMap& map, const PlannerConfig& config,
-                                   const ScanNode* connection);
+                                   const ScanNode* connection, const Travel& travel = {});
 
 class TopologicalMap {
  public:
@@ -80,7 +92,7 @@ class TopologicalMap {
   // the erasure of earlier trees by its data.
   void add_scan(const HexMap& map);
   // The next position from the latest node, whose scan `map` is (§4.2 and §6.2).
-  Plan next(const HexMap& map) const;
+  Plan next(const HexMap& map, const Travel& travel = {}) const;
   // The target cannot be reached: never propose it (or a position near it) again.
   void reject(const Eigen::Vector2d& target);
 

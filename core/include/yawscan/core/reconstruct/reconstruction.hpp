@@ -56,6 +56,10 @@ struct ReconstructionConfig {
   double max_rmse_m = 0.05;
   HexMapConfig hex_map = loop_hex_map();
   PlannerConfig planner;
+  // The planner's range cost (PlannerConfig::scan_cost_m) and going back by the path the robot
+  // would drive on the mobility grid; false: by the straight line (a room behind a wall looks
+  // near).
+  bool plan_by_path = true;
   PathConfig path;
   FrontierConfig frontier;
   Eigen::Vector2d grid_min{-25, -25}, grid_max{25, 25};  // the mobility grid's extent (world)
