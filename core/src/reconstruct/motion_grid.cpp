@@ -229,7 +229,8 @@ double MotionGrid::travel(const std::vector<float>& field, const Eigen::Vector2d
   double best = std::numeric_limits<double>::infinity();
   const int c = cell_of(to);
   if (c < 0 || field.size() != cells_.size()) return best;
-  if (passable(c)) return double(field[std::size_t(c)]);
+  // As path() ends: at the best free cell within the tolerance (the goal's own, when free and
+  // reached, among them), plus the gap.
   const int reach = int(std::ceil(tolerance_m / cell_m_));
   const int x = c % width_, y = c / width_;
   for (int dy = -reach; dy <= reach; ++dy)

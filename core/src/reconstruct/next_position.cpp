@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 namespace yawscan::core::reconstruct {
 
@@ -66,8 +67,8 @@ double reliable_range_weight(double r, const PlannerConfig& c) {
   return range_reliability(r, c) * overlap_reliability(r, c);
 }
 
-double range_cost_weight(double r, const PlannerConfig& c) {
-  return c.scan_cost_m > 0.0 ? c.scan_cost_m / (std::max(0.0, r) + c.scan_cost_m) : 1.0;
+double range_cost_weight(double driven_m, const PlannerConfig& c) {
+  return c.scan_cost_m > 0.0 ? c.scan_cost_m / (std::max(0.0, driven_m) + c.scan_cost_m) : 1.0;
 }
 
 const char* to_string(Decision d) {

@@ -68,10 +68,14 @@ bool allowed_by(const registration::OdometryBounds& coarse,
                 const registration::OdometryBounds& fine, const Eigen::Isometry3d& guess,
                 const Eigen::Isometry3d& found) {
   const Eigen::Isometry3d change = guess.inverse() * found;
-  const double moved = (found.translation() - guess.translation()).head<2>().norm();
+  const Eigen::Vector3d moved = found.translation() - guess.translation();
   const double turned = std::abs(std::atan2(change.linear()(1, 0), change.linear()(0, 0)));
-  return moved <= coarse.horizontal_m + fine.horizontal_m &&
-         turned <= coarse.yaw_rad + fine.yaw_rad;
+  // Tilt: the angle between the two poses' up axes.
+  const double up_cos = std::clamp(guess.linear().col(2).dot(found.linear().col(2)), -1.0, 1.0);
+  return moved.head<2>().norm() <= coarse.horizontal_m + fine.horizontal_m &&
+         std::abs(moved.z()) <= coarse.vertical_m + fine.vertical_m &&
+         turned <= coarse.yaw_rad + fine.yaw_rad &&
+         std::acos(up_cos) <= coarse.tilt_rad + fine.tilt_rad;
 }
 
 const char* to_string(StopReason r) {
@@ -189,7 +193,7 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   // Equation 3's r as the robot would drive it: path lengths over the mobility grid.
   Travel travel;
   std::vector<float> field;
-  if (config_.plan_by_path) {
+  if (config_.plan_by_path && config_.strategy == Strategy::kPaper) {
     field = grid_.distances(here);
     travel = [&](const Eigen::Vector2d& p) {
       return grid_.travel(field, p, config_.path.goal_tolerance_m);

@@ -92,7 +92,7 @@ TEST(MotionGrid, PathLengthsGoRoundTheWallAndEndBesideABlockedGoal) {
   EXPECT_FLOAT_EQ(d[std::size_t(g.cell_of({2.0, 2.0}))], 0.0f);
   // Free on the same side: about the straight line (8 neighbours: at most 8 % longer).
   const double same = g.travel(d, {4.0, 2.0}, 0.4);
-  EXPECT_GE(same, 2.0 - 1e-6);
+  EXPECT_GE(same, 1.9);  // at most a cell short: path() may end at a free cell beside the goal
   EXPECT_LE(same, 2.0 * 1.09);
   // Behind the wall: through the gap at y 8..9, as the path.
   const double behind = g.travel(d, {7.0, 2.0}, 0.4);
@@ -108,6 +108,14 @@ TEST(MotionGrid, PathLengthsGoRoundTheWallAndEndBesideABlockedGoal) {
   EXPECT_TRUE(std::isinf(g.travel(d, {5.0, 2.0}, 0.1)));
   EXPECT_TRUE(std::isinf(g.travel(d, {20.0, 2.0}, 0.4)));
   EXPECT_TRUE(std::isinf(d[std::size_t(g.cell_of({9.5, 2.0}))]));
+  // A free cell no path reaches (amid the unsure band) still ends beside a reached one, as path().
+  g.mark_free({8.75, 2.05}, 0.05);
+  const std::vector<float> again = g.distances({2.0, 2.0});
+  EXPECT_TRUE(std::isinf(again[std::size_t(g.cell_of({8.75, 2.05}))]));
+  const double island = g.travel(again, {8.75, 2.05}, 0.4);
+  EXPECT_GT(island, 2.0 * std::hypot(3.0, 6.0) + 0.25);  // round the wall, as behind it
+  EXPECT_LT(island, 1.2 * 2.0 * std::hypot(3.5, 6.5) + 0.35);
+  EXPECT_TRUE(g.path({2.0, 2.0}, {8.75, 2.05}));
 }
 
 TEST(MotionGrid, FindsTheNearestFrontierByPathLength) {

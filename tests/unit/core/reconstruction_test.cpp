@@ -47,10 +47,20 @@ TEST(ReconstructionBounds, ARegistrationFurtherThanTheyAllowIsRefused) {
   // Across the heading's wrap: -179 deg is 2 deg from 179 deg.
   const Eigen::Isometry3d back = planar(0.0, 0.0, 179 * kDeg);
   EXPECT_TRUE(allowed_by(coarse, fine, back, planar(0.0, 0.0, -179 * kDeg)));
-  // The height is the vertical bound's, not the horizontal's.
+  // Height and tilt by the vertical and tilt bounds (5 cm, 2.5 deg together), not the others.
   Eigen::Isometry3d up = guess;
-  up.translation().z() += 1.0;
+  up.translation().z() += 0.04;
   EXPECT_TRUE(allowed_by(coarse, fine, guess, up));
+  up.translation().z() += 0.02;
+  EXPECT_FALSE(allowed_by(coarse, fine, guess, up));
+  const auto tilted = [&](double deg) {
+    Eigen::Isometry3d t = guess;
+    t.linear() = guess.linear() * Eigen::AngleAxisd(deg * kDeg, Eigen::Vector3d::UnitX());
+    return t;
+  };
+  EXPECT_TRUE(allowed_by(coarse, fine, guess, tilted(2.4)));
+  EXPECT_FALSE(allowed_by(coarse, fine, guess, tilted(2.6)));
+  EXPECT_FALSE(allowed_by(coarse, fine, guess, tilted(-2.6)));
 }
 
 }  // namespace

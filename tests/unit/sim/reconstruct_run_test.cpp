@@ -105,11 +105,13 @@ TEST(ReconstructRun, TheLoopScansAtHalfADegreeAtTheInterlacedRate) {
   std::uint32_t last_line = 0;
   for (std::size_t i = 0; i < c.size(); ++i) last_line = std::max(last_line, c.line[i]);
   EXPECT_EQ(last_line, 719u);
-  for (std::size_t i = 1; i < c.size(); ++i) {
+  std::size_t neighbours = 0;
+  for (std::size_t i = 1; i < c.size() && neighbours < 100; ++i) {
     if (c.line[i] != c.line[i - 1] || c.beam[i] != c.beam[i - 1] + 1) continue;
     EXPECT_NEAR(c.phi_rad[i] - c.phi_rad[i - 1], 0.5 * std::numbers::pi / 180.0, 1e-6);
-    break;
+    ++neighbours;
   }
+  EXPECT_EQ(neighbours, 100u);
   EXPECT_NEAR(core::to_seconds(c.track.back().time - c.track.front().time), 719 * 2.0 / 75.0, 1e-6);
 }
 
@@ -125,6 +127,9 @@ TEST(ReconstructRun, TheHexMapsCellsAreTheGridsCells) {
   config.max_scans = 1;
   core::reconstruct::Reconstruction loop(config);
   ReconstructRunConfig run;
+  run.scan.lines = 360;  // the cells alone: a 1 deg scan will do
+  run.scan.beams = 181;
+  run.scan.line_period_s = lms_line_period_s(181);
   const ReconstructRun r = run_reconstruction(caster, loop, run);
   ASSERT_EQ(r.scans.size(), 1u);
   const core::reconstruct::HexMap& hex = loop.last_hex_map();

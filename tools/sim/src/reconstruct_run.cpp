@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace yawscan::sim {
 
@@ -31,7 +32,7 @@ StaticScanConfig reconstruction_scan() {
 
 void match_scan(core::reconstruct::HexMapConfig& hex, const StaticScanConfig& scan) {
   hex.line_step_rad = core::turn_per_scan_rad(scan.mount.pattern) / std::max(1, scan.lines);
-  hex.beam_step_rad = M_PI / std::max(1, scan.beams - 1);
+  hex.beam_step_rad = std::numbers::pi / std::max(1, scan.beams - 1);
 }
 
 ReconstructRun run_reconstruction(const world::RayCaster& caster,

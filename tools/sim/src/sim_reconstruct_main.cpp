@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
                  "a scan's time as metres driven: eq. 3 weighs a position r away by "
                  "scan_cost / (r + scan_cost); 0: not at all")
       ->capture_default_str();
+  bool by_line = false;
+  app.add_flag("--plan-by-line", by_line,
+               "the planner's ways by the straight line, not the mobility grid's paths");
   app.add_option("--seed", run_config.seed, "the beams' noise")->capture_default_str();
   app.add_option("--beams", run_config.scan.beams,
                  "beams per line over 180 deg (361: 0.5 deg, 181: 1 deg)")
@@ -75,6 +78,7 @@ int main(int argc, char** argv) {
   }
   run_config.scan.line_period_s = sim::lms_line_period_s(run_config.scan.beams);
   sim::match_scan(loop.hex_map, run_config.scan);
+  loop.plan_by_path = !by_line;
   loop.registration.use_intensity = !no_intensity;
   loop.registration.icp.intensity_epsilon = intensity_epsilon;
   if (perfect) {

@@ -53,8 +53,8 @@ class MotionGrid {
   // Path lengths from `from` to every cell over free cells (8 neighbours, no corner cutting, no
   // clearance cost); infinity where no path leads.
   std::vector<float> distances(const Eigen::Vector2d& from) const;
-  // The path length to `to` by `field` (distances()): its own if free, else that of the best free
-  // cell within `tolerance_m` plus the gap (as path() ends); infinity when none.
+  // The path length to `to` by `field` (distances()): that of the best free cell within
+  // `tolerance_m` of it (its own included) plus the gap, as path() ends; infinity when none.
   double travel(const std::vector<float>& field, const Eigen::Vector2d& to,
                 double tolerance_m) const;
   // The nearest frontier by path length, excluding positions near `visited`.

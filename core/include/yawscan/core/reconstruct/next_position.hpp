@@ -4,9 +4,11 @@
 //    as a raised cosine to 0 at `max_range_m` (the beams spread and the points thin out). Overlap:
 //    0 at the scanner, rising as a raised cosine to 1 at `overlap_full_m` (a position that close
 //    sees the same surfaces from the same direction: more noise, not more model).
-//  * Equation 3: E(c) = k · R(r(c)) · S(c), k = 1 / max S (E in [0, 1]; the gain itself, R·S, is
-//    what the rules compare with `min_gain`).
-//  * Equation 4: E(c) = k · R(r(c)) · S(c) · f(θ(c)), f the current node's connection function:
+//  * Equation 3: E(c) = k · R(r(c)) · S(c) · w(d(c)), r the range from the scanner, d the way the
+//    robot drives there (`Travel`: the mobility grid's path length; else the straight line),
+//    w(d) = scan_cost_m / (d + scan_cost_m) (the gain per time), k = 1 / the maximum of the rest
+//    (E in [0, 1]; the gain itself, R·S, is what the rules compare with `min_gain`).
+//  * Equation 4: E(c) = eq. 3 · f(θ(c)), f the current node's connection function:
 //    f(θ) = closed_weight + (1 − closed_weight) · Σ_open w(θ − θ_t), w the triangle of half-width
 //    45° about each of the 8 tree directions θ_t = t · 45° (a partition of unity over open trees).
 // The topological map holds one node per registered scanning position with 8 direction trees; a
@@ -14,8 +16,9 @@
 // erased by registered data: when a later scan is made in its sector within `erase_reach_m`, or
 // when every candidate it keeps lies within `repeat_radius_m` of a node or was seen by a later scan
 // with less than min_gain left. §6.2: when the best position nearly repeats an earlier node, take
-// the second best; when there is none, go back to the node with the nearest open tree and take its
-// candidate; stop when no tree is left open. Pure; its verbs `add_scan` and `next`.
+// the second best; when there is none, go back to the node with the nearest open tree (by `Travel`
+// where given) and take its candidate; stop when no tree is left open. Pure; its verbs `add_scan`
+// and `next`.
 #pragma once
 
 #include <array>
@@ -39,9 +42,9 @@ struct PlannerConfig {
   double repeat_radius_m = 1.0;   // a position this close to a node repeats it
   double erase_reach_m = 4.0;     // a later scan this close in a tree's sector erases the tree
   int candidates_per_tree = 6;    // kept per tree for going back (best first, spread apart)
-  // Equation 3's r: a position r away costs the drive there plus a scan, which takes as long as
-  // driving `scan_cost_m` (19.2 s at 0.3 m/s); E weighs R·S by scan_cost_m / (r + scan_cost_m),
-  // the gain per time. 0: E is R·S alone.
+  // Equation 3's cost: a position d away (driven) costs the drive there plus a scan, which takes
+  // as long as driving `scan_cost_m` (19.2 s at 0.3 m/s); E weighs R·S by
+  // scan_cost_m / (d + scan_cost_m), the gain per time. 0: E is R·S alone.
   double scan_cost_m = 6.0;
 };
 
@@ -49,8 +52,9 @@ struct PlannerConfig {
 double range_reliability(double r, const PlannerConfig& c);
 double overlap_reliability(double r, const PlannerConfig& c);
 double reliable_range_weight(double r, const PlannerConfig& c);
-// Equation 3's weight of the range itself: scan_cost_m / (r + scan_cost_m) (1 when it is 0).
-double range_cost_weight(double r, const PlannerConfig& c);
+// Equation 3's weight of the way there, `driven_m` long: scan_cost_m / (driven_m + scan_cost_m)
+// (1 when scan_cost_m is 0).
+double range_cost_weight(double driven_m, const PlannerConfig& c);
 
 struct Candidate {
   Eigen::Vector2d position{0, 0};

@@ -87,8 +87,10 @@ struct ReconstructionStep {
   int scan = 0;                           // index of the scan just added
   Eigen::Isometry3d pose;                 // its registered (localised) base pose
   registration::PairResult registration;  // empty for the first scan
-  bool registered = false;            // false: first scan, or refused (the odometry's pose kept)
-  bool within_bounds = false;         // the registered pose is one the odometry's bounds allow
+  bool registered = false;  // false: first scan, or refused (the odometry's pose kept)
+  // The registration's result (kept or refused) lies within the odometry's bounds (allowed_by());
+  // false for the first scan and without registration.
+  bool within_bounds = false;
   std::size_t masked = 0;             // points removed as movers
   Plan plan;                          // the chosen position (plan.decision: how)
   std::vector<Eigen::Vector2d> path;  // to it, from the registered position
@@ -130,7 +132,8 @@ registration::OdometryBounds grown_bounds(const registration::OdometryBounds& ba
                                           double driven_m);
 
 // Whether a registration that moved the odometry's `guess` to `found` stays within what the coarse
-// pass's bounds and the fine pass's allow (horizontally and in heading).
+// pass's bounds and the fine pass's allow together: horizontally, vertically, in heading and in
+// tilt (the angle between the up axes).
 bool allowed_by(const registration::OdometryBounds& coarse,
                 const registration::OdometryBounds& fine, const Eigen::Isometry3d& guess,
                 const Eigen::Isometry3d& found);
