@@ -88,11 +88,13 @@ void BM_SetModel(benchmark::State& state) {
 BENCHMARK(BM_SetModel)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // align() against a prepared model with the reading's points selected at n_sd = range(1) and
-// thinned to range(2) cm cubes; the counters: iterations, error (mm, deg).
+// thinned to range(2) cm cubes; range(0): 0 plain, 1 modified (SVD update), 2 modified with the
+// point-to-plane update (the reconstruction loop's); the counters: iterations, error (mm, deg).
 void BM_Align(benchmark::State& state) {
   const Fixture& f = fixture();
   IcpConfig config;
   config.mode = state.range(0) ? IcpMode::kModified : IcpMode::kPlain;
+  if (state.range(0) == 2) config.update = IcpUpdate::kPlane;
   Icp icp(config);
   icp.set_model(world_points(f.model));
   const Eigen::Vector3d pivot = f.reading.origin.translation;
@@ -112,10 +114,12 @@ void BM_Align(benchmark::State& state) {
   state.counters["selected"] = double(selected.size());
   state.counters["err_mm"] = 1e3 * err.translation().norm();
   state.counters["err_deg"] = Eigen::AngleAxisd(err.linear()).angle() / kDeg;
-  state.SetLabel(state.range(0) ? "modified" : "plain");
+  state.SetLabel(state.range(0) == 2 ? "modified, plane" : state.range(0) ? "modified" : "plain");
 }
 BENCHMARK(BM_Align)
     ->Args({1, 2, 0})
+    ->Args({2, 2, 0})
+    ->Args({2, 4, 20})
     ->Args({0, 2, 0})
     ->Args({1, 4, 0})
     ->Args({1, 2, 10})

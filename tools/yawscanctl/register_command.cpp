@@ -1,6 +1,7 @@
 // yawscanctl register REFERENCE READING [--guess POSE] [--frame world|local] [--mode
 // modified|plain] [--bounds H,V,YAW,TILT] [--sampling-ratio N] [--axis x|y|z]
-// [--intensity-epsilon E] [--max-iterations N] [--json]: registers two scan files (PLY, PCD, CSV,
+// [--intensity-epsilon E] [--max-iterations N] [--update svd|plane]
+// [--start-gate M] [--min-gate M] [--json]: registers two scan files (PLY, PCD, CSV,
 // 3DTK .3d + .pose) with the modified ICP of paper 000 (core/registration/) and prints the rigid
 // transform that maps READING into REFERENCE's frame, the reading scan's registered pose and the
 // residuals (docs/cli.md, docs/registration.md).
@@ -30,11 +31,14 @@ struct RegisterArgs {
   std::string reference, reading, guess, bounds;
   std::string frame = "world";
   std::string mode = "modified";
+  std::string update = "svd";
   std::string axis = "z";
   double sampling_ratio = 2.0;
   double voxel_m = 0.0, model_voxel_m = 0.0, min_range_m = 0.1, max_range_m = 80.0;
   double intensity_epsilon = 0.15;
   int max_iterations = 50;
+  double start_gate_m = core::registration::IcpConfig{}.start_gate_m;
+  double min_gate_m = core::registration::IcpConfig{}.min_gate_m;
   bool json = false, accelerate = true, project = true;
 };
 
@@ -68,6 +72,10 @@ int run_register(const RegisterArgs& a) {
   config.icp.max_iterations = a.max_iterations;
   config.icp.intensity_epsilon = a.intensity_epsilon;
   config.icp.accelerate = a.accelerate;
+  config.icp.update = a.update == "plane" ? core::registration::IcpUpdate::kPlane
+                                          : core::registration::IcpUpdate::kSvd;
+  config.icp.start_gate_m = a.start_gate_m;
+  config.icp.min_gate_m = a.min_gate_m;
   config.icp.project_to_surface = a.project;
   config.selection.sampling_ratio = a.sampling_ratio;
   config.selection.voxel_m = a.voxel_m;
@@ -124,6 +132,7 @@ int run_register(const RegisterArgs& a) {
   report["time_ms"] = ms;
   report["frame"] = a.frame;
   report["mode"] = a.mode;
+  report["update"] = a.update;
   report["points"] = {{"reference", reference->size()},
                       {"reading", reading->size()},
                       {"selected", r.selection.kept},
@@ -206,6 +215,19 @@ void add_register_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   c->add_option("--max-iterations", args.max_iterations, "ICP iterations at most")
       ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  c->add_option("--update", args.update,
+                "each iteration's closed-form step: svd (rigid, the paper's) or plane "
+                "(point-to-plane)")
+      ->check(CLI::IsMember({"svd", "plane"}))
+      ->capture_default_str();
+  c->add_option("--start-gate", args.start_gate_m,
+                "the size gate's first floor (m), halved at each convergence down to --min-gate")
+      ->check(CLI::Range(0.001, 100.0))
+      ->capture_default_str();
+  c->add_option("--min-gate", args.min_gate_m,
+                "the size gate's last floor (m): pairs farther apart dropped once fitted")
+      ->check(CLI::Range(0.001, 100.0))
       ->capture_default_str();
   c->add_flag("!--no-accelerate", args.accelerate, "no extrapolated updates (Besl & McKay)");
   c->add_flag("!--no-surface", args.project,

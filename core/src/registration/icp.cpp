@@ -78,6 +78,44 @@ Eigen::Isometry3d solve_rigid(const CorrespondenceSums& s) {
   return t;
 }
 
+void PlaneSums::add_plane(const Eigen::Vector3d& d, const Eigen::Vector3d& m,
+                          const Eigen::Vector3d& n) {
+  Vector6 j;
+  j << (d - centre).cross(n), n;
+  a.noalias() += j * j.transpose();
+  b.noalias() += j * n.dot(d - m);
+}
+
+void PlaneSums::add_point(const Eigen::Vector3d& d, const Eigen::Vector3d& m) {
+  // Three rows: r = (d - m) + w x q + t = (d - m) - [q]x w + t, q = d - c.
+  const Eigen::Vector3d q = d - centre;
+  Eigen::Matrix<double, 3, 6> j;
+  j.leftCols<3>() << 0.0, q.z(), -q.y(), -q.z(), 0.0, q.x(), q.y(), -q.x(), 0.0;
+  j.rightCols<3>().setIdentity();
+  a.noalias() += j.transpose() * j;
+  b.noalias() += j.transpose() * (d - m);
+}
+
+Eigen::Isometry3d solve_plane(const PlaneSums& s) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  // Directions without constraint: their eigenvalues (near) zero, the step's part in them zero.
+  const Eigen::SelfAdjointEigenSolver<PlaneSums::Matrix6> eig(s.a);
+  if (eig.info() != Eigen::Success) return t;
+  const double largest = eig.eigenvalues().maxCoeff();
+  if (!(largest > 0.0)) return t;
+  PlaneSums::Vector6 x = PlaneSums::Vector6::Zero();
+  for (int k = 0; k < 6; ++k) {
+    const double lambda = eig.eigenvalues()(k);
+    if (lambda > 1e-9 * largest)
+      x -= eig.eigenvectors().col(k) * (eig.eigenvectors().col(k).dot(s.b) / lambda);
+  }
+  const Eigen::Vector3d w = x.head<3>();
+  if (w.norm() > 0.0) t.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+  // d' = R (d - c) + c + t
+  t.translation() = s.centre + x.tail<3>() - t.linear() * s.centre;
+  return t;
+}
+
 Icp::Icp(const IcpConfig& config) : config_(config) {}
 Icp::~Icp() = default;
 Icp::Icp(Icp&&) noexcept = default;
@@ -216,6 +254,7 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
   const float side_cos = float(config_.same_side_cos);
   const bool gate_intensity = modified && config_.intensity_epsilon >= 0.0 &&
                               reading.has_intensity() && !model_intensity_.empty();
+  const bool by_plane = config_.update == IcpUpdate::kPlane;
   const std::size_t n = selection.empty() ? reading.size : selection.size();
   auto index_of = [&](std::size_t k) { return selection.empty() ? k : std::size_t(selection[k]); };
 
@@ -250,7 +289,8 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
   Vector6 last_step = Vector6::Zero();
   bool has_last_step = false;
   Eigen::Isometry3d t = guess;
-  double gate_m = std::numeric_limits<double>::infinity();  // the adaptive size gate
+  double gate_m = std::numeric_limits<double>::infinity();  // the adaptive size gate ...
+  double floor_m = std::max(config_.min_gate_m, config_.start_gate_m);  // ... and its floor
   const float max_sq_plain = float(config_.max_distance_m * config_.max_distance_m);
   for (int it = 0; it < config_.max_iterations; ++it) {
     result.iterations = it + 1;
@@ -259,6 +299,8 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
     const Eigen::Isometry3f tf = t.cast<float>();
     const float gate_sq = float(gate_m * gate_m);
     CorrespondenceSums sums;
+    PlaneSums plane;
+    plane.centre = t * pivot;
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t i = index_of(k);
       const Eigen::Vector3f d = tf * reading.at(i);
@@ -320,8 +362,10 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
       if (!model_normal_.empty() && !model_normal_[j].isZero()) {
         const Eigen::Vector3f& nrm = model_normal_[j];
         sums.add(d.cast<double>(), (d - (d - m).dot(nrm) * nrm).cast<double>());
+        if (by_plane) plane.add_plane(d.cast<double>(), m.cast<double>(), nrm.cast<double>());
       } else {
         sums.add(d.cast<double>(), m.cast<double>());
+        if (by_plane) plane.add_point(d.cast<double>(), m.cast<double>());
       }
     }
     result.correspondences = sums.n;
@@ -330,13 +374,20 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
       break;
     }
     result.rmse_m = std::sqrt(sums.sum_sq / double(sums.n));
-    const Eigen::Isometry3d step = solve_rigid(sums);
+    const Eigen::Isometry3d step = by_plane ? solve_plane(plane) : solve_rigid(sums);
     t = step * t;
-    // Converged on the update itself, before any extrapolation of it.
+    // Converged on the update itself, before any extrapolation of it: at the gate's last floor
+    // done, else on to the next (halved) floor.
     if (step.translation().norm() < config_.translation_epsilon_m &&
         Eigen::AngleAxisd(step.linear()).angle() < config_.rotation_epsilon_rad) {
-      result.converged = true;
-      break;
+      if (!modified || floor_m <= config_.min_gate_m) {
+        result.converged = true;
+        break;
+      }
+      floor_m = std::max(config_.min_gate_m, 0.5 * floor_m);
+      gate_m = std::max(floor_m, config_.adaptive_sigmas * result.rmse_m);
+      has_last_step = false;
+      continue;
     }
     // The step as a 6-vector (translation; rotation vector) for the acceleration.
     Vector6 s;
@@ -362,7 +413,7 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
       last_step = s;
       has_last_step = true;
     }
-    if (modified) gate_m = std::max(config_.min_gate_m, config_.adaptive_sigmas * result.rmse_m);
+    if (modified) gate_m = std::max(floor_m, config_.adaptive_sigmas * result.rmse_m);
   }
   result.used = n;
   result.transform = t;

@@ -88,6 +88,75 @@ TEST(SolveRigid, NeverReturnsAReflection) {
   EXPECT_TRUE(solve_rigid(CorrespondenceSums{}).isApprox(Eigen::Isometry3d::Identity()));
 }
 
+TEST(SolvePlane, RecoversASmallTransformAndLeavesAnUnconstrainedDirectionAlone) {
+  // Points on three planes (floor, two walls) moved by a small turn and shift; the pairs are the
+  // moved points and the samples they came from. Gauss-Newton steps converge quadratically.
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d(0.2, -0.1, 1).normalized()).matrix();
+  truth.translation() = Eigen::Vector3d(0.05, -0.03, 0.02);
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> model;  // point, normal
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) {
+      const double u = 0.25 * i, v = 0.15 * j;
+      model.push_back({{u, v, 0.0}, Eigen::Vector3d::UnitZ()});
+      model.push_back({{u, 0.0, v}, Eigen::Vector3d::UnitY()});
+      model.push_back({{0.0, u, v}, Eigen::Vector3d::UnitX()});
+    }
+  Eigen::Isometry3d t = truth.inverse();  // moves the model onto the reading
+  Eigen::Isometry3d estimate = Eigen::Isometry3d::Identity();
+  for (int step = 0; step < 5; ++step) {
+    PlaneSums sums;
+    sums.centre = Eigen::Vector3d(1, 1, 1);
+    for (const auto& [m, n] : model) {
+      const Eigen::Vector3d d = estimate * (t * m);
+      sums.add_plane(d, m, n);
+    }
+    estimate = solve_plane(sums) * estimate;
+  }
+  EXPECT_LT((estimate * t).translation().norm(), 1e-9);
+  EXPECT_LT(Eigen::AngleAxisd((estimate * t).linear()).angle(), 1e-9);
+
+  // A corridor's two walls and floor: its length (x) is unconstrained and gets no update, while
+  // the sideways error is corrected in one step.
+  PlaneSums corridor;
+  for (int i = 0; i < 50; ++i)
+    for (int j = 0; j < 10; ++j) {
+      const double x = 0.2 * i, h = 0.2 * j;
+      const Eigen::Vector3d shift(0.1, 0.04, 0.0);  // the reading: 10 cm along, 4 cm across
+      corridor.add_plane(Eigen::Vector3d(x, -1.0, h) + shift, {x, -1.0, h},
+                         Eigen::Vector3d::UnitY());
+      corridor.add_plane(Eigen::Vector3d(x, 1.0, h) + shift, {x, 1.0, h},
+                         -Eigen::Vector3d::UnitY());
+      corridor.add_plane(Eigen::Vector3d(x, h - 1.0, 0.0) + shift, {x, h - 1.0, 0.0},
+                         Eigen::Vector3d::UnitZ());
+    }
+  const Eigen::Isometry3d step = solve_plane(corridor);
+  EXPECT_NEAR(step.translation().x(), 0.0, 1e-9);
+  EXPECT_NEAR(step.translation().y(), -0.04, 1e-9);
+  EXPECT_NEAR(step.translation().z(), 0.0, 1e-9);
+  EXPECT_LT(Eigen::AngleAxisd(step.linear()).angle(), 1e-9);
+  EXPECT_TRUE(solve_plane(PlaneSums{}).isApprox(Eigen::Isometry3d::Identity()));
+}
+
+TEST(SolvePlane, PointPairsAloneGiveTheRigidStep) {
+  // Without planes the rows are point-to-point: a small exact transform is recovered by
+  // iterating, as the SVD recovers it at once.
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.linear() = Eigen::AngleAxisd(0.03, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
+  truth.translation() = Eigen::Vector3d(-0.04, 0.02, 0.01);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 40; ++i) pts.push_back({u(rng), u(rng), u(rng)});
+  Eigen::Isometry3d estimate = Eigen::Isometry3d::Identity();
+  for (int step = 0; step < 5; ++step) {
+    PlaneSums sums;
+    for (const auto& d : pts) sums.add_point(estimate * d, truth * d);
+    estimate = solve_plane(sums) * estimate;
+  }
+  EXPECT_LT((estimate.matrix() - truth.matrix()).norm(), 1e-9);
+}
+
 TEST(Icp, BothModesRegisterRoomScansFromAWrongGuess) {
   const Pair p = room_pair();
   const Eigen::Isometry3d guess = p.truth * planar(0.12, -0.08, 2.5 * kDeg);

@@ -28,6 +28,16 @@ namespace yawscan::core::registration {
 
 enum class IcpMode { kModified, kPlain };
 
+// The update each iteration solves in closed form. kSvd: the rigid transform that moves the
+// reading points onto their pairs (Arun/Horn; the paper's), a pair on a tangent plane being the
+// foot of the point on it. The feet move with the points along the plane and hold them there:
+// along a corridor the walls' pairs outweigh the few that fix its length, and each update covers
+// only that few's share of the error (12 cm along the office's corridor: 3 cm left after 150
+// iterations). kPlane: the point-to-plane step (Chen & Medioni), the 6 x 6 normal equations of
+// the distances to the tangent planes (and to the samples where no plane is known) linearised in
+// a small turn and shift, which the walls do not hold along their planes.
+enum class IcpUpdate { kSvd, kPlane };
+
 struct IcpConfig {
   IcpMode mode = IcpMode::kModified;
   int max_iterations = 50;
@@ -37,9 +47,15 @@ struct IcpConfig {
   // kModified: intensity gate |I_model - I_reading| <= epsilon (intensities 0..1); < 0 turns it
   // off, as does a side without intensities.
   double intensity_epsilon = 0.15;
-  double noise_m = 0.03;          // range noise and surface sampling, added to every bound
-  double adaptive_sigmas = 3.0;   // the size gate shrinks to this x the last RMS error ...
-  double min_gate_m = 0.05;       // ... but never below this
+  double noise_m = 0.03;  // range noise and surface sampling, added to every bound
+  // kModified: after the first iteration the size gate shrinks to adaptive_sigmas x the last
+  // RMS error, but never below a floor that starts at start_gate_m and halves each time the
+  // updates converge, down to min_gate_m (converged there). The RMS is the well-fitted walls';
+  // a floor at once at min_gate_m drops the few pairs that fix a corridor's length (a door's
+  // frame 10 cm off) and the fit stays where the odometry left it (docs/registration.md).
+  double adaptive_sigmas = 3.0;
+  double start_gate_m = 0.2;
+  double min_gate_m = 0.05;
   double direction_gate = 16.27;  // chi^2 (3 dof, 0.999) of the error vector in the bounds
   std::size_t min_correspondences = 20;
   // Besl & McKay's accelerated ICP: when two successive updates point the same way (within
@@ -58,6 +74,7 @@ struct IcpConfig {
   // the samples' spacing along surfaces; the update stays the closed-form SVD. kPlain never
   // projects (the point-to-point baseline).
   bool project_to_surface = true;
+  IcpUpdate update = IcpUpdate::kSvd;
   int normal_neighbours = 8;
   double max_thickness_ratio = 0.02;
   // kModified, with the scanners' positions given (set_model's and align()'s `views`): a pair
@@ -152,5 +169,20 @@ struct CorrespondenceSums {
   void add(const Eigen::Vector3d& d, const Eigen::Vector3d& m);
 };
 Eigen::Isometry3d solve_rigid(const CorrespondenceSums& sums);
+
+// The point-to-plane step from accumulated normal equations: the turn w about `centre` and the
+// shift t minimising sum (n.(d + w x (d - c) + t - m))^2 over pairs on a plane of normal n plus
+// sum |d + w x (d - c) + t - m|^2 over the others. Directions no pair constrains (a bare
+// corridor's length) get no update. Exposed for tests.
+struct PlaneSums {
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Matrix6 a = Matrix6::Zero();  // sum J^T J (turn; shift)
+  Vector6 b = Vector6::Zero();  // sum J^T r
+  void add_plane(const Eigen::Vector3d& d, const Eigen::Vector3d& m, const Eigen::Vector3d& n);
+  void add_point(const Eigen::Vector3d& d, const Eigen::Vector3d& m);
+};
+Eigen::Isometry3d solve_plane(const PlaneSums& sums);
 
 }  // namespace yawscan::core::registration
