@@ -16,12 +16,14 @@ StampedPose moved(const StampedPose& p, const Eigen::Isometry3d& t) {
   return out;
 }
 
-// The model a scan registers against: the `k` registered scans nearest to `p`, in one cloud whose
-// line numbers stay distinct per scan (so each keeps its line/beam organisation for normals).
-Cloud nearest_scans(const std::vector<Cloud>& model, const Eigen::Vector3d& p, int k) {
+// The model a scan registers against: the `k` scans nearest to `p` among those `reference` marks
+// (the first and the registered ones), in one cloud whose line numbers stay distinct per scan (so
+// each keeps its line/beam organisation for normals).
+Cloud nearest_scans(const std::vector<Cloud>& model, const std::vector<bool>& reference,
+                    const Eigen::Vector3d& p, int k) {
   std::vector<std::pair<double, std::size_t>> by_distance;
   for (std::size_t i = 0; i < model.size(); ++i)
-    by_distance.push_back({(model[i].origin.translation - p).squaredNorm(), i});
+    if (reference[i]) by_distance.push_back({(model[i].origin.translation - p).squaredNorm(), i});
   std::sort(by_distance.begin(), by_distance.end());
   by_distance.resize(std::min(by_distance.size(), std::size_t(std::max(1, k))));
   Cloud out;
@@ -123,20 +125,24 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   step.masked = mask_dynamic(raw, config_.mask, grid, masked).masked;
   const Cloud scan = step.masked > 0 ? without_masked(raw, masked) : raw;
 
-  // §3: registered against the previous scan from the odometry's motion since it.
+  // §3: registered against the registered scans nearest the odometry's guess (chained from the
+  // previous scan's pose). A refused scan stands at its odometry's pose in the model and the maps
+  // but is no reference: its error would pass on to every scan that fits it.
   const Eigen::Isometry3d odom = scan.origin.isometry();
   Eigen::Isometry3d pose =
       model_.empty() ? odom : poses_.back() * odometry_.back().inverse() * odom;
   if (!model_.empty() && config_.register_scans) {
     const Eigen::Isometry3d guess = poses_.back() * odometry_.back().inverse() * odom;
     const Cloud in_guess = transformed(scan, guess * odom.inverse());
-    const Cloud reference = nearest_scans(model_, in_guess.origin.translation, config_.model_scans);
+    const Cloud reference =
+        nearest_scans(model_, reference_, in_guess.origin.translation, config_.model_scans);
     // Coarse to fine: thinned scans within the odometry's bounds first, then every selected
     // point within tight bounds about the coarse result.
     registration::PairConfig coarse = config_.registration;
-    // How far the robot drove: the path it was given (its turns count: the heading's error
-    // grows along it), at least the odometry's straight line.
-    const double driven = std::max((odom.translation() - odometry_.back().translation()).norm(),
+    // How far the robot drove since the last registered scan: the paths it was given (its turns
+    // count: the heading's error grows along them), at least the odometry's straight line.
+    const double driven =
+        unregistered_m_ + std::max((odom.translation() - odometry_.back().translation()).norm(),
                                    path_length(driving_));
     coarse.bounds = grown_bounds(config_.registration.bounds, config_.bounds_per_m, driven);
     coarse.selection.voxel_m = std::max(coarse.selection.voxel_m, config_.coarse_voxel_m);
@@ -155,11 +161,13 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
     step.registered = icp.correspondences >= config_.min_correspondences &&
                       icp.rmse_m <= config_.max_rmse_m && step.within_bounds;
     pose = step.registered ? found : guess;
+    unregistered_m_ = step.registered ? 0.0 : driven;
   }
   step.pose = pose;
   model_.push_back(transformed(scan, pose * odom.inverse()));
   poses_.push_back(pose);
   odometry_.push_back(odom);
+  reference_.push_back(model_.size() == 1 || step.registered || !config_.register_scans);
 
   // §4.1: the hexahedral map about the scanner, merged into the mobility grid.
   const Eigen::Vector3d scanner = (pose * scan.mount.drive_in_base).translation();

@@ -1,7 +1,8 @@
 // Stop-and-scan clouds from a world (sim/static_scan.hpp): the points are where the rays hit,
 // consistent between the sensor and world frames, the people are flagged; and the modified ICP
 // registers two office scans taken 1 m apart from a wrong odometry guess to within 1 cm and
-// 0.1 deg (issue 9's simulator figure).
+// 0.1 deg (issue 9's simulator figure), and the loop's registration two scans 5.9 m apart along a
+// corridor.
 #include "yawscan/sim/static_scan.hpp"
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <numbers>
 
 #include "yawscan/core/dynamic_mask.hpp"
+#include "yawscan/core/reconstruct/reconstruction.hpp"
 #include "yawscan/core/registration/scan_pair.hpp"
 #include "yawscan/sim/world/world_loader.hpp"
 
@@ -127,6 +129,50 @@ TEST_F(OfficeScans, ModifiedIcpRegistersTwoScansToACentimetreAndATenthOfADegree)
                 1e3 * err.translation().norm(), Eigen::AngleAxisd(err.linear()).angle() / kDeg,
                 r.icp.iterations, 1e3 * r.icp.rmse_m);
   }
+}
+
+// Two scans 5.9 m apart along the office's start corridor (the reconstruction loop's first hop),
+// the reading's odometry 12 cm long. The walls fit at any shift along the corridor; a few pairs
+// (door frames, the corridor's end) fix its length, and they lie 12 cm off. The paper's SVD
+// update with the size gate at its last floor (5 cm) from the start stays where the odometry left
+// it: the gate drops those pairs, and the walls' feet hold the rest. The loop's registration —
+// the point-to-plane update, the gate's floor from 20 cm down — finds the length. Prints all four.
+TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
+  const Eigen::Isometry3d a = planar(1.5, 7.6, 0.0), b = planar(7.21, 6.79, -19.28);
+  const StaticScan ref = scan(a, 5), reading = scan(b, 6);
+  const Eigen::Isometry3d odo = planar(7.33, 6.79, -19.28);  // 12 cm long along the corridor
+  const core::Cloud off = core::reconstruct::transformed(reading.cloud, odo * b.inverse());
+  using core::registration::IcpUpdate;
+  struct Run {
+    const char* name;
+    IcpUpdate update;
+    bool annealed;
+    core::registration::PairResult result;
+  };
+  Run runs[] = {{"svd, 5 cm floor", IcpUpdate::kSvd, false, {}},
+                {"svd, 20 cm floor down", IcpUpdate::kSvd, true, {}},
+                {"plane, 5 cm floor", IcpUpdate::kPlane, false, {}},
+                {"plane, 20 cm floor down (the loop's)", IcpUpdate::kPlane, true, {}}};
+  for (Run& run : runs) {
+    core::registration::PairConfig config = core::reconstruct::loop_registration();
+    config.bounds.horizontal_m = 0.35;  // 5.9 m on the loop's bounds
+    config.icp.update = run.update;
+    if (!run.annealed) config.icp.start_gate_m = config.icp.min_gate_m;
+    run.result = core::registration::register_pair(ref.cloud, off, config);
+    const Eigen::Isometry3d err = b.inverse() * run.result.reading_pose;
+    std::printf("%-38s %5.1f mm %.3f deg, %3d iterations\n", run.name,
+                1e3 * err.translation().norm(), Eigen::AngleAxisd(err.linear()).angle() / kDeg,
+                run.result.icp.iterations);
+  }
+  const auto error_m = [&](const Run& run) {
+    return (b.inverse() * run.result.reading_pose).translation().norm();
+  };
+  EXPECT_GT(error_m(runs[0]), 0.05);
+  const Run& loop = runs[3];
+  EXPECT_TRUE(loop.result.icp.converged);
+  EXPECT_LT(error_m(loop), 0.01);
+  EXPECT_LT(Eigen::AngleAxisd((b.inverse() * loop.result.reading_pose).linear()).angle(),
+            0.1 * kDeg);
 }
 
 // Paper 000 §6.1's horizontal mask against the simulator's people (their points are known): scans

@@ -55,11 +55,24 @@ int main(int argc, char** argv) {
   app.add_option("--intensity-epsilon", intensity_epsilon,
                  "the intensity gate |I_model - I_reading| (0..1)")
       ->capture_default_str();
+  std::string update =
+      loop.registration.icp.update == core::registration::IcpUpdate::kSvd ? "svd" : "plane";
+  app.add_option("--update", update,
+                 "the ICP's update: plane (point-to-plane) or svd (the paper's)")
+      ->check(CLI::IsMember({"plane", "svd"}))
+      ->capture_default_str();
+  app.add_option("--start-gate", loop.registration.icp.start_gate_m,
+                 "the ICP size gate's first floor (m; IcpConfig::start_gate_m)")
+      ->capture_default_str();
+  app.add_option("--max-rmse", loop.max_rmse_m, "a registration with a larger RMS is refused (m)")
+      ->capture_default_str();
   app.add_option("--model-scans", loop.model_scans, "scans registered against")
       ->capture_default_str();
   app.add_option("--max-iterations", loop.registration.icp.max_iterations)->capture_default_str();
   app.add_option("--min-range", loop.registration.selection.min_range_m)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  loop.registration.icp.update =
+      update == "svd" ? core::registration::IcpUpdate::kSvd : core::registration::IcpUpdate::kPlane;
 
   auto world = sim::world::load_named_world(world_name);
   if (!world) {

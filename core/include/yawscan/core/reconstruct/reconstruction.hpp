@@ -1,8 +1,8 @@
 // The reconstruction loop's brain (paper 000 §2, §6): for each stop-and-scan cloud, mask the
-// movers (§6.1), register it against the previous registered scan from the odometry's guess
-// (§3; the result is the robot's localised pose), add it to the layered hexahedral map of all
-// registered scans (§4.1; the paper's map is the instant scan's — one scan forgets what the others
-// saw and the loop never ends, docs/reconstruction.md), merge
+// movers (§6.1), register it against the accepted scans nearest the odometry's guess (§3; the
+// result is the robot's localised pose; a refused one keeps the odometry's), add it to the layered
+// hexahedral map of all scans (§4.1; the paper's map is the instant scan's — one scan forgets what
+// the others saw and the loop never ends, docs/reconstruction.md), merge
 // that into the mobility grid, add a node to the topological map and choose the next scanning
 // position (§4.2, §6.2) — or, as the baseline, the nearest frontier — and plan the path there.
 // No I/O, threads or clocks: the caller scans, drives the path and calls add_scan() again, until
@@ -27,13 +27,16 @@ namespace yawscan::core::reconstruct {
 enum class Strategy : std::uint8_t { kPaper, kFrontier };
 
 // The modified ICP as the loop runs it: scans metres apart slide along corridors slowly, so more
-// iterations than for consecutive scans while driving. Its intensity gate compares
+// iterations than for consecutive scans while driving, and the point-to-plane update, which the
+// walls do not hold along a corridor (IcpUpdate; the size gate's floor from 20 cm down, the
+// default). Its intensity gate compares
 // reflectivities (each echo over the cosine of its incidence, the same-side gate's geometry):
 // raw echoes of a surface seen from directions tens of degrees apart differ by more than the gate
 // and the pairs kept were a one-sided subset that turned the fit (docs/registration.md).
 inline registration::PairConfig loop_registration() {
   registration::PairConfig c;
   c.icp.max_iterations = 150;
+  c.icp.update = registration::IcpUpdate::kPlane;
   return c;
 }
 
@@ -68,7 +71,7 @@ struct ReconstructionConfig {
   registration::OdometryBounds bounds_per_m{0.05, 0.0, 0.0175, 0.0};
   double coarse_voxel_m = 0.25;  // the coarse pass's reading thinning (its model: half this)
   registration::OdometryBounds fine_bounds{0.05, 0.02, 0.0175, 0.0087};  // the fine pass's
-  int model_scans = 3;      // a scan registers against the nearest this many registered ones
+  int model_scans = 3;      // a scan registers against the nearest this many accepted ones
   int max_scans = 60;       // a safety stop (the loop stops by itself before)
   int max_rejections = 20;  // unreachable targets tried per step before stopping
 };
@@ -121,6 +124,8 @@ class Reconstruction {
   HexMap hex_;
   std::vector<Cloud> model_;
   std::vector<Eigen::Isometry3d> poses_, odometry_;
+  std::vector<bool> reference_;  // the first scan and the registered ones: registered against
+  double unregistered_m_ = 0.0;  // driven between the last registered scan and the previous one
   std::vector<Eigen::Vector2d> visited_;
   std::vector<Eigen::Vector2d> driving_;  // the path planned at the last step, driven since
 };
