@@ -1,11 +1,14 @@
 // The reconstruction loop's registration bounds (core/reconstruct/reconstruction.hpp): they grow
 // with the path driven, and a registered pose further from the odometry's guess than they allow
-// is refused. The loop itself runs on the simulated robot: tests/unit/sim/reconstruct_run_test.cpp.
+// is refused; a refused scan is no reference for the next. The loop itself runs on the simulated
+// robot: tests/unit/sim/reconstruct_run_test.cpp.
 #include "yawscan/core/reconstruct/reconstruction.hpp"
 
 #include <gtest/gtest.h>
 
 #include <numbers>
+
+#include "synthetic_room.hpp"
 
 namespace yawscan::core::reconstruct {
 namespace {
@@ -61,6 +64,42 @@ TEST(ReconstructionBounds, ARegistrationFurtherThanTheyAllowIsRefused) {
   EXPECT_TRUE(allowed_by(coarse, fine, guess, tilted(2.4)));
   EXPECT_FALSE(allowed_by(coarse, fine, guess, tilted(2.6)));
   EXPECT_FALSE(allowed_by(coarse, fine, guess, tilted(-2.6)));
+}
+
+// A room scan from (x, y, yaw) as the loop gets it: in the odometry's frame, `odometry_error`
+// (base frame) off the truth, the scanner 0.8 m above the base, range noise `sigma_m`.
+Cloud odometry_scan(double x, double y, double yaw, const Eigen::Isometry3d& odometry_error,
+                    double sigma_m, std::uint32_t seed) {
+  Cloud c = test::scan_room(ScanPattern::kYawing, x, y, yaw, 7, 1'000'000'000, sigma_m, seed);
+  c.mount.drive_in_base.translation() = Eigen::Vector3d(0, 0, 0.8);
+  c.origin = c.track.front();
+  const Eigen::Isometry3d truth = c.origin.isometry();
+  return transformed(c, truth * odometry_error * truth.inverse());
+}
+
+TEST(Reconstruction, ARefusedScanIsNoReference) {
+  ReconstructionConfig config;
+  config.grid_min = {-2, -2};
+  config.grid_max = {12, 10};
+  Reconstruction loop(config);
+  // Scan 0 stands where the odometry says; scan 1's ranges are 12 cm noisy (an RMS above the
+  // 5 cm the loop accepts), so it is refused and keeps its odometry's pose, 25 cm and 4 deg off;
+  // scan 2, 0.5 m further, has the odometry's motion since scan 1 right, so its guess carries
+  // scan 1's error. Fitted to scan 1 as well, it would take some of that error on.
+  const Eigen::Isometry3d error1 = planar(0.25, -0.1, 4.0 * kDeg) * planar(0, 0, 0).inverse();
+  ASSERT_FALSE(
+      loop.add_scan(odometry_scan(3.0, 4.0, 0.2, Eigen::Isometry3d::Identity(), 0.01, 1)).done);
+  const ReconstructionStep s1 = loop.add_scan(odometry_scan(4.0, 4.2, 0.3, error1, 0.12, 2));
+  EXPECT_FALSE(s1.registered);
+  EXPECT_GT(s1.registration.icp.rmse_m, config.max_rmse_m);
+  const ReconstructionStep s2 = loop.add_scan(odometry_scan(4.5, 4.2, 0.3, error1, 0.01, 3));
+  EXPECT_TRUE(s2.registered);
+  EXPECT_EQ(loop.references(), (std::vector<bool>{true, false, true}));
+  // Registered against scan 0 alone, scan 2 lands at its true pose, not at scan 1's error.
+  const Eigen::Isometry3d truth2 = planar(4.5, 4.2, 0.3);
+  const Eigen::Isometry3d err = truth2.inverse() * s2.pose;
+  EXPECT_LT(err.translation().head<2>().norm(), 0.02);
+  EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle(), 0.2 * kDeg);
 }
 
 }  // namespace

@@ -111,6 +111,8 @@ class Reconstruction {
 
   const std::vector<Cloud>& model() const { return model_; }  // registered, masked
   const std::vector<Eigen::Isometry3d>& poses() const { return poses_; }
+  // Per scan: whether later scans register against it (the first and the accepted ones).
+  const std::vector<bool>& references() const { return reference_; }
   const TopologicalMap& topology() const { return topology_; }
   const MotionGrid& grid() const { return grid_; }
   const HexMap& last_hex_map() const { return hex_; }
