@@ -204,6 +204,7 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
                            {"converged", s.registration.icp.converged},
                            {"accepted", s.registered},
                            {"within_bounds", s.within_bounds},
+                           {"found", pose_json(s.registration.reading_pose)},
                            {"correspondences", s.registration.icp.correspondences}};
     if (!s.done) {
       j["target"] = {s.plan.target.x(), s.plan.target.y()};
