@@ -83,7 +83,7 @@ TEST(Reconstruction, ARefusedScanIsNoReference) {
   config.grid_max = {12, 10};
   Reconstruction loop(config);
   // Scan 0 stands where the odometry says; scan 1's ranges are 12 cm noisy (an RMS above the
-  // 5 cm the loop accepts), so it is refused and keeps its odometry's pose, 25 cm and 4 deg off;
+  // 2.5 cm the loop accepts), so it is refused and keeps its odometry's pose, 27 cm and 4 deg off;
   // scan 2, 0.5 m further, has the odometry's motion since scan 1 right, so its guess carries
   // scan 1's error. Fitted to scan 1 as well, it would take some of that error on.
   const Eigen::Isometry3d error1 = planar(0.25, -0.1, 4.0 * kDeg) * planar(0, 0, 0).inverse();

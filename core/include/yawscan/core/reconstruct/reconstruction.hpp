@@ -54,9 +54,10 @@ struct ReconstructionConfig {
   DynamicMaskConfig mask;
   registration::PairConfig registration = loop_registration();
   // A registration is refused (the odometry's guess stands) with fewer pairs or a larger RMS,
-  // or when it moved the guess further than the odometry's bounds (grown_bounds()) allow.
+  // or when it moved the guess further than the odometry's bounds (grown_bounds()) allow. The
+  // office's good fits have an RMS of 1.0-1.8 cm, its slides and aliases up to 4-5 cm.
   std::size_t min_correspondences = 300;
-  double max_rmse_m = 0.05;
+  double max_rmse_m = 0.025;
   HexMapConfig hex_map = loop_hex_map();
   PlannerConfig planner;
   // The planner's range cost (PlannerConfig::scan_cost_m) and going back by the path the robot
@@ -67,7 +68,8 @@ struct ReconstructionConfig {
   FrontierConfig frontier;
   Eigen::Vector2d grid_min{-25, -25}, grid_max{25, 25};  // the mobility grid's extent (world)
   // The odometry's error bounds for the modified ICP grow with the path driven since the last
-  // scan: registration.bounds + this per metre (horizontal, vertical, yaw, tilt; grown_bounds()).
+  // accepted scan (a refused scan's legs add up): registration.bounds + this per metre (horizontal,
+  // vertical, yaw, tilt; grown_bounds()).
   registration::OdometryBounds bounds_per_m{0.05, 0.0, 0.0175, 0.0};
   double coarse_voxel_m = 0.25;  // the coarse pass's reading thinning (its model: half this)
   registration::OdometryBounds fine_bounds{0.05, 0.02, 0.0175, 0.0087};  // the fine pass's
