@@ -155,7 +155,7 @@ TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
                 {"plane, 20 cm floor down (the loop's)", IcpUpdate::kPlane, true, {}}};
   for (Run& run : runs) {
     core::registration::PairConfig config = core::reconstruct::loop_registration();
-    config.bounds.horizontal_m = 0.35;  // 5.9 m on the loop's bounds
+    config.bounds.horizontal_m = 0.35;  // tighter than the loop's 0.2 + 0.05 x 5.8 m
     config.icp.update = run.update;
     if (!run.annealed) config.icp.start_gate_m = config.icp.min_gate_m;
     run.result = core::registration::register_pair(ref.cloud, off, config);

@@ -1,7 +1,7 @@
 // Scan registration by ICP (paper 000 §3, §3.2): the rigid transform T that maps a reading scan
 // into a model (reference) scan's frame, min_T sum_i |M_i - T D_i|^2 over correspondences found in
-// a KD-tree (nanoflann) and solved in closed form (SVD of the cross-covariance), iterated until the
-// update is below a threshold.
+// a KD-tree (nanoflann) and solved in closed form (SVD of the cross-covariance, or the
+// point-to-plane normal equations: IcpUpdate), iterated until the update is below a threshold.
 //
 // kModified is the paper's method: the odometry's guess and its error bounds gate each
 // correspondence — intensity difference <= epsilon; the model point inside the region the bounds
@@ -40,7 +40,7 @@ enum class IcpUpdate { kSvd, kPlane };
 
 struct IcpConfig {
   IcpMode mode = IcpMode::kModified;
-  int max_iterations = 50;
+  int max_iterations = 100;  // the size gate's three floors (below) each converge
   double translation_epsilon_m = 1e-4;  // converged when an update moves less than this ...
   double rotation_epsilon_rad = 1e-4;   // ... and turns less than this (0.006 deg)
   double max_distance_m = 0.5;          // kPlain: correspondence distance; kModified: unused
@@ -71,7 +71,7 @@ struct IcpConfig {
   // across compared with their narrower extent along the surface: lambda_min <=
   // max_thickness_ratio x lambda_mid) takes the reading point's foot
   // on it as the correspondence; elsewhere (edges, clutter) the sample itself. Removes the pull of
-  // the samples' spacing along surfaces; the update stays the closed-form SVD. kPlain never
+  // the samples' spacing along surfaces (for either update, IcpUpdate). kPlain never
   // projects (the point-to-point baseline).
   bool project_to_surface = true;
   IcpUpdate update = IcpUpdate::kSvd;
