@@ -89,12 +89,15 @@ BENCHMARK(BM_SetModel)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // align() against a prepared model with the reading's points selected at n_sd = range(1) and
 // thinned to range(2) cm cubes; range(0): 0 plain, 1 modified (SVD update), 2 modified with the
-// point-to-plane update (the reconstruction loop's); the counters: iterations, error (mm, deg).
+// point-to-plane update (the reconstruction loop's); range(3): the size gate's first floor in cm
+// (20, the default, halving to 5 at each convergence; 5: at 5 cm from the start, as before
+// 2026-12-18); the counters: iterations, error (mm, deg).
 void BM_Align(benchmark::State& state) {
   const Fixture& f = fixture();
   IcpConfig config;
   config.mode = state.range(0) ? IcpMode::kModified : IcpMode::kPlain;
   if (state.range(0) == 2) config.update = IcpUpdate::kPlane;
+  config.start_gate_m = double(state.range(3)) / 100.0;
   Icp icp(config);
   icp.set_model(world_points(f.model));
   const Eigen::Vector3d pivot = f.reading.origin.translation;
@@ -117,15 +120,19 @@ void BM_Align(benchmark::State& state) {
   state.SetLabel(state.range(0) == 2 ? "modified, plane" : state.range(0) ? "modified" : "plain");
 }
 BENCHMARK(BM_Align)
-    ->Args({1, 2, 0})
-    ->Args({2, 2, 0})
-    ->Args({2, 4, 20})
-    ->Args({0, 2, 0})
-    ->Args({1, 4, 0})
-    ->Args({1, 2, 10})
-    ->Args({1, 4, 20})
-    ->Args({1, 8, 20})
-    ->Args({0, 4, 20})
+    ->Args({1, 2, 0, 20})
+    ->Args({1, 2, 0, 5})
+    ->Args({2, 2, 0, 20})
+    ->Args({2, 2, 0, 5})
+    ->Args({0, 2, 0, 20})
+    ->Args({1, 4, 0, 20})
+    ->Args({1, 2, 10, 20})
+    ->Args({1, 4, 20, 20})
+    ->Args({1, 4, 20, 5})
+    ->Args({2, 4, 20, 20})
+    ->Args({2, 4, 20, 5})
+    ->Args({1, 8, 20, 20})
+    ->Args({0, 4, 20, 20})
     ->Unit(benchmark::kMillisecond);
 
 // The layered hexahedral map of one scan over 40 x 40 m at 10 cm cells (401 x 401 x 6 voxels):
