@@ -40,7 +40,7 @@ enum class IcpUpdate { kSvd, kPlane };
 
 struct IcpConfig {
   IcpMode mode = IcpMode::kModified;
-  int max_iterations = 100;  // the size gate's three floors (below) each converge
+  int max_iterations = 100;             // the size gate's three floors (below) each converge
   double translation_epsilon_m = 1e-4;  // converged when an update moves less than this ...
   double rotation_epsilon_rad = 1e-4;   // ... and turns less than this (0.006 deg)
   double max_distance_m = 0.5;          // kPlain: correspondence distance; kModified: unused
