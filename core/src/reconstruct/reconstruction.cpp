@@ -55,6 +55,22 @@ double path_length(const std::vector<Eigen::Vector2d>& path) {
 
 }  // namespace
 
+std::vector<Eigen::Vector2d> truncated(const std::vector<Eigen::Vector2d>& path, double max_m) {
+  if (max_m <= 0.0 || path.empty()) return path;
+  std::vector<Eigen::Vector2d> out{path.front()};
+  double left = max_m;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double leg = (path[i + 1] - path[i]).norm();
+    if (leg >= left) {
+      if (left > 0.0) out.push_back(path[i] + (left / leg) * (path[i + 1] - path[i]));
+      return out;
+    }
+    out.push_back(path[i + 1]);
+    left -= leg;
+  }
+  return out;
+}
+
 registration::OdometryBounds grown_bounds(const registration::OdometryBounds& base,
                                           const registration::OdometryBounds& per_m,
                                           double driven_m) {
@@ -221,7 +237,7 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
     }
     if (auto p = grid_.path(here, plan.target, config_.path)) {
       step.plan = plan;
-      step.path = std::move(*p);
+      step.path = truncated(*p, config_.max_leg_m);
       driving_ = step.path;
       step.stop_reason = StopReason::kNone;
       return step;

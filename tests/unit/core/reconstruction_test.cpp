@@ -1,7 +1,7 @@
 // The reconstruction loop's registration bounds (core/reconstruct/reconstruction.hpp): they grow
 // with the path driven, and a registered pose further from the odometry's guess than they allow
-// is refused; a refused scan is no reference for the next. The loop itself runs on the simulated
-// robot: tests/unit/sim/reconstruct_run_test.cpp.
+// is refused; a refused scan is no reference for the next; a long path is driven a leg at a time.
+// The loop itself runs on the simulated robot: tests/unit/sim/reconstruct_run_test.cpp.
 #include "yawscan/core/reconstruct/reconstruction.hpp"
 
 #include <gtest/gtest.h>
@@ -75,6 +75,18 @@ Cloud odometry_scan(double x, double y, double yaw, const Eigen::Isometry3d& odo
   c.origin = c.track.front();
   const Eigen::Isometry3d truth = c.origin.isometry();
   return transformed(c, truth * odometry_error * truth.inverse());
+}
+
+TEST(ReconstructionLegs, APathIsCutAtTheLongestLeg) {
+  const std::vector<Eigen::Vector2d> path{{0, 0}, {3, 0}, {3, 4}, {6, 4}};  // 10 m
+  EXPECT_EQ(truncated(path, 0.0), path);
+  EXPECT_EQ(truncated(path, 12.0), path);
+  EXPECT_EQ(truncated(path, 10.0), path);
+  const std::vector<Eigen::Vector2d> cut{{0, 0}, {3, 0}, {3, 2}};
+  EXPECT_EQ(truncated(path, 5.0), cut);
+  EXPECT_EQ(truncated(path, 3.0), (std::vector<Eigen::Vector2d>{{0, 0}, {3, 0}}));
+  EXPECT_EQ(truncated(path, 1.5), (std::vector<Eigen::Vector2d>{{0, 0}, {1.5, 0}}));
+  EXPECT_TRUE(truncated({}, 5.0).empty());
 }
 
 TEST(Reconstruction, ARefusedScanIsNoReference) {

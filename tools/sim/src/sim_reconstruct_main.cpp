@@ -28,6 +28,9 @@ int main(int argc, char** argv) {
   app.add_option("--beta", loop.hex_map.beta, "CAC's weight in S (small: fast, large: detailed)")
       ->capture_default_str();
   app.add_option("--max-scans", loop.max_scans, "a safety stop")->capture_default_str();
+  app.add_option("--max-leg", loop.max_leg_m,
+                 "drive at most this far before the next scan (m; 0: the whole path)")
+      ->capture_default_str();
   app.add_option("--reliable-range", loop.planner.reliable_range_m)->capture_default_str();
   app.add_option("--max-range", loop.planner.max_range_m)->capture_default_str();
   app.add_option("--min-gain", loop.planner.min_gain)->capture_default_str();

@@ -76,6 +76,12 @@ struct ReconstructionConfig {
   int model_scans = 3;      // a scan registers against the nearest this many accepted ones
   int max_scans = 60;       // a safety stop (the loop stops by itself before)
   int max_rejections = 20;  // unreachable targets tried per step before stopping
+  // A path longer than this is driven only this far, where the next scan is taken (and the
+  // planner chooses again): the odometry's heading error grows with the path (0.6 deg/m in the
+  // simulator), and registrations after 15-19 m legs landed on aliases (BENCHMARKS.md: over
+  // three seeds the office's mean errors 0.10 / 0.06 / 0.10 m against 0.38 / 0.10 / 0.13 m).
+  // 0: the whole path.
+  double max_leg_m = 8.0;
 };
 
 // Why a step ended the loop.
@@ -146,6 +152,9 @@ registration::OdometryBounds grown_bounds(const registration::OdometryBounds& ba
 bool allowed_by(const registration::OdometryBounds& coarse,
                 const registration::OdometryBounds& fine, const Eigen::Isometry3d& guess,
                 const Eigen::Isometry3d& found);
+
+// The first `max_m` metres of a polyline (all of it when shorter, or max_m <= 0).
+std::vector<Eigen::Vector2d> truncated(const std::vector<Eigen::Vector2d>& path, double max_m);
 
 // The cloud moved rigidly by `t` (world points, origin and track; sensor points unchanged).
 Cloud transformed(const Cloud& cloud, const Eigen::Isometry3d& t);
