@@ -36,7 +36,7 @@ struct RegisterArgs {
   double sampling_ratio = 2.0;
   double voxel_m = 0.0, model_voxel_m = 0.0, min_range_m = 0.1, max_range_m = 80.0;
   double intensity_epsilon = 0.15;
-  int max_iterations = 100;
+  int max_iterations = core::registration::IcpConfig{}.max_iterations;
   double start_gate_m = core::registration::IcpConfig{}.start_gate_m;
   double min_gate_m = core::registration::IcpConfig{}.min_gate_m;
   bool json = false, accelerate = true, project = true;
