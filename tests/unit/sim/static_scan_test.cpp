@@ -73,6 +73,38 @@ TEST_F(OfficeScans, PointsAreConsistentInBothFramesAndOnTheWorldsSurfaces) {
   EXPECT_GT(double(on_surface), 0.97 * double(checked));
 }
 
+// A scan made while moving: each line cast from its own pose, which is its track pose; the
+// origin is the middle line's; standing still it is the static scan.
+TEST_F(OfficeScans, AMovingScansLinesAreCastFromTheirOwnPoses) {
+  StaticScanConfig config;
+  config.mount = default_mount();
+  std::vector<Eigen::Isometry3d> poses;
+  for (int l = 0; l < config.lines; ++l) poses.push_back(planar(3.0 + 0.004 * l, 7.6, 0.1 * l));
+  world::BeamModel beams({}, 3);
+  const StaticScan s = moving_scan(*caster_, beams, config, poses);
+  ASSERT_GT(s.cloud.size(), 50000u);
+  ASSERT_EQ(s.cloud.track.size(), poses.size());
+  // The origin: the middle line's pose and time.
+  EXPECT_LT((s.cloud.origin.translation - poses[180].translation()).norm(), 1e-12);
+  EXPECT_NEAR(core::to_seconds(s.cloud.origin.time - s.cloud.track.front().time),
+              180 * config.line_period_s, 1e-6);
+  for (std::size_t i = 0; i < s.cloud.size(); i += 101) {
+    const std::uint32_t l = s.cloud.line[i];
+    EXPECT_LT((s.cloud.track[l].translation - poses[l].translation()).norm(), 1e-12);
+    const Eigen::Vector3d sensor(s.cloud.sx[i], s.cloud.sy[i], s.cloud.sz[i]);
+    const Eigen::Vector3d world(s.cloud.x[i], s.cloud.y[i], s.cloud.z[i]);
+    EXPECT_LT((poses[l] * s.cloud.mount.drive_in_base * sensor - world).norm(), 1e-4) << i;
+  }
+  // Standing still, the same beams and noise give the static scan.
+  world::BeamModel a({}, 5), b({}, 5);
+  const Eigen::Isometry3d still = planar(3.5, 7.6, 30.0);
+  const StaticScan m = moving_scan(
+      *caster_, a, config, std::vector<Eigen::Isometry3d>(std::size_t(config.lines), still));
+  const StaticScan st = static_scan(*caster_, b, config, still);
+  ASSERT_EQ(m.cloud.size(), st.cloud.size());
+  for (std::size_t i = 0; i < m.cloud.size(); i += 53) EXPECT_EQ(m.cloud.x[i], st.cloud.x[i]);
+}
+
 TEST_F(OfficeScans, FlagsThePeoplesPoints) {
   // At t = 0 the S2 walker starts at (7.7, 1.2); a scan from (7.7, 3.0) sees it walk.
   const StaticScan s = scan(planar(7.7, 3.0, 0.0), 2);

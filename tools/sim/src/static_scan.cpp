@@ -22,15 +22,26 @@ double scan_duration_s(const StaticScanConfig& config) {
   return config.lines * config.line_period_s;
 }
 
-StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,
-                       const StaticScanConfig& config, const Eigen::Isometry3d& base_pose) {
+namespace {
+
+core::StampedPose stamped(const Eigen::Isometry3d& pose, double t) {
+  core::StampedPose p;
+  p.rotation = Eigen::Quaterniond(pose.linear()).normalized();
+  p.translation = pose.translation();
+  p.time = core::mono_from_ns(std::int64_t(std::llround(t * 1e9)));
+  return p;
+}
+
+// Line l cast from base_pose(l); the cloud's origin `origin`.
+template <typename PoseOfLine>
+StaticScan scan_lines(const world::RayCaster& caster, world::BeamModel& beams,
+                      const StaticScanConfig& config, const PoseOfLine& base_pose_of,
+                      const core::StampedPose& origin) {
   StaticScan out;
   core::Cloud& c = out.cloud;
   c.pattern = config.mount.pattern;
   c.mount = config.mount;
-  c.origin.rotation = Eigen::Quaterniond(base_pose.linear()).normalized();
-  c.origin.translation = base_pose.translation();
-  c.origin.time = core::mono_from_ns(std::int64_t(std::llround(config.time_s * 1e9)));
+  c.origin = origin;
   c.reserve(std::size_t(config.lines) * std::size_t(config.beams), std::size_t(config.lines));
   out.dynamic.reserve(c.capacity());
   const double turn = core::turn_per_scan_rad(config.mount.pattern);
@@ -38,6 +49,7 @@ StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,
   for (int l = 0; l < config.lines; ++l) {
     const double drive = turn * l / config.lines;
     const double t = config.time_s + l * config.line_period_s;
+    const Eigen::Isometry3d& base_pose = base_pose_of(l);
     for (int b = 0; b < config.beams; ++b) {
       const double beam = std::numbers::pi * b / std::max(1, config.beams - 1);
       const core::BeamRay ray = core::beam_in_base(config.mount, drive, beam);
@@ -62,11 +74,30 @@ StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,
       p.beam = std::uint16_t(b);
       if (c.push(p)) out.dynamic.push_back(r->dynamic);
     }
-    core::StampedPose pose = c.origin;
-    pose.time = core::mono_from_ns(std::int64_t(std::llround(t * 1e9)));
-    c.push_track(pose);
+    c.push_track(stamped(base_pose, t));
   }
   return out;
+}
+
+}  // namespace
+
+StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,
+                       const StaticScanConfig& config, const Eigen::Isometry3d& base_pose) {
+  return scan_lines(
+      caster, beams, config, [&](int) -> const Eigen::Isometry3d& { return base_pose; },
+      stamped(base_pose, config.time_s));
+}
+
+StaticScan moving_scan(const world::RayCaster& caster, world::BeamModel& beams,
+                       const StaticScanConfig& config,
+                       const std::vector<Eigen::Isometry3d>& line_poses) {
+  StaticScanConfig c = config;
+  c.lines = int(line_poses.size());
+  if (line_poses.empty()) return {};
+  return scan_lines(
+      caster, beams, c,
+      [&](int l) -> const Eigen::Isometry3d& { return line_poses[std::size_t(l)]; },
+      stamped(line_poses[line_poses.size() / 2], c.time_s + (c.lines / 2) * c.line_period_s));
 }
 
 }  // namespace yawscan::sim

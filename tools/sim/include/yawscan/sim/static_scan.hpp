@@ -46,6 +46,14 @@ struct StaticScan {
 StaticScan static_scan(const world::RayCaster& caster, world::BeamModel& beams,
                        const StaticScanConfig& config, const Eigen::Isometry3d& base_pose);
 
+// A scan made while the robot moves, as the turning scanner makes them while driving: line l
+// cast from `line_poses[l]` (config.lines is their number; the drive turns one line per pose),
+// which is its track pose; the origin is the middle line's pose and time (where a rigid fit of
+// the whole scan is best determined). The people walk on.
+StaticScan moving_scan(const world::RayCaster& caster, world::BeamModel& beams,
+                       const StaticScanConfig& config,
+                       const std::vector<Eigen::Isometry3d>& line_poses);
+
 // The daemon's default mount (config/yawscand.yaml): the drive 0.55 m above the base, 0.1 m
 // ahead, the LMS 0.1 m above the flange.
 core::ScannerMount default_mount();
