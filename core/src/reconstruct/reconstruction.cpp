@@ -131,6 +131,71 @@ Reconstruction::Reconstruction(ReconstructionConfig config)
       topology_(config_.planner),
       grid_(config_.grid_min, config_.grid_max, config_.hex_map.cell_m) {}
 
+void Reconstruction::follow_odometry(const Cloud& scan) {
+  const auto to = [&](const Eigen::Vector3d& p) {
+    if (last_odometry_) odometry_path_m_ += (p - *last_odometry_).norm();
+    last_odometry_ = p;
+  };
+  // The track in line order (a scan's origin may lie within it: its reference time).
+  for (const StampedPose& p : scan.track) to(p.translation);
+  if (scan.track.empty()) to(scan.origin.translation);
+}
+
+Reconstruction::Registered Reconstruction::register_scan(const Cloud& scan,
+                                                         const Eigen::Isometry3d& guess,
+                                                         double driven_m) {
+  const Cloud in_guess = transformed(scan, guess * scan.origin.isometry().inverse());
+  const Cloud reference =
+      nearest_scans(model_, reference_, in_guess.origin.translation, config_.model_scans);
+  // Coarse to fine: thinned scans within the odometry's bounds first, then every selected
+  // point within tight bounds about the coarse result.
+  registration::PairConfig coarse = config_.registration;
+  coarse.bounds = grown_bounds(config_.registration.bounds, config_.bounds_per_m, driven_m);
+  coarse.selection.voxel_m = std::max(coarse.selection.voxel_m, config_.coarse_voxel_m);
+  coarse.model_voxel_m = std::max(coarse.model_voxel_m, 0.5 * config_.coarse_voxel_m);
+  const registration::PairResult first = registration::register_pair(reference, in_guess, coarse);
+  registration::PairConfig fine = config_.registration;
+  fine.bounds = config_.fine_bounds;
+  const Cloud in_first = transformed(in_guess, first.icp.transform);
+  Registered out;
+  out.result = registration::register_pair(reference, in_first, fine);
+  out.result.icp.iterations += first.icp.iterations;
+  const auto& icp = out.result.icp;
+  // A result the odometry's bounds do not allow is a slide (along a corridor, a row of
+  // doors), however well it fits: refused like a poor fit.
+  out.within_bounds = allowed_by(coarse.bounds, fine.bounds, guess, out.result.reading_pose);
+  out.accepted = icp.correspondences >= config_.min_correspondences &&
+                 icp.rmse_m <= config_.max_rmse_m && out.within_bounds;
+  return out;
+}
+
+Localisation Reconstruction::localise(const Cloud& raw) {
+  Localisation out;
+  follow_odometry(raw);
+  const Eigen::Isometry3d odom = raw.origin.isometry();
+  out.pose = guess(odom);
+  if (model_.empty() || !config_.register_scans || odometry_path_m_ < config_.localise_every_m)
+    return out;
+  std::vector<std::int32_t> grid;
+  std::vector<std::uint8_t> masked;
+  const bool any = mask_dynamic(raw, config_.mask, grid, masked).masked > 0;
+  const Registered r =
+      register_scan(any ? without_masked(raw, masked) : raw, out.pose, odometry_path_m_);
+  out.tried = true;
+  out.registration = r.result;
+  out.within_bounds = r.within_bounds;
+  out.registered =
+      r.accepted && r.result.icp.correspondences >= config_.localise_min_correspondences;
+  if (out.registered) {
+    out.pose = r.result.reading_pose;
+    anchor_pose_ = out.pose;
+    anchor_odometry_ = odom;
+    odometry_path_m_ = unregistered_m_ = 0.0;
+    anchored_while_driving_ = true;
+  }
+  return out;
+}
+
 ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   ReconstructionStep step;
   step.scan = int(model_.size());
@@ -142,43 +207,30 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   const Cloud scan = step.masked > 0 ? without_masked(raw, masked) : raw;
 
   // §3: registered against the registered scans nearest the odometry's guess (chained from the
-  // previous scan's pose). A refused scan stands at its odometry's pose in the model and the maps
-  // but is no reference: its error would pass on to every scan that fits it.
+  // last accepted registration). A refused scan stands at its odometry's pose in the model and
+  // the maps but is no reference: its error would pass on to every scan that fits it.
   const Eigen::Isometry3d odom = scan.origin.isometry();
-  Eigen::Isometry3d pose =
-      model_.empty() ? odom : poses_.back() * odometry_.back().inverse() * odom;
+  follow_odometry(scan);
+  Eigen::Isometry3d pose = model_.empty() ? odom : guess(odom);
+  step.guess = pose;
   if (!model_.empty() && config_.register_scans) {
-    const Eigen::Isometry3d guess = poses_.back() * odometry_.back().inverse() * odom;
-    const Cloud in_guess = transformed(scan, guess * odom.inverse());
-    const Cloud reference =
-        nearest_scans(model_, reference_, in_guess.origin.translation, config_.model_scans);
-    // Coarse to fine: thinned scans within the odometry's bounds first, then every selected
-    // point within tight bounds about the coarse result.
-    registration::PairConfig coarse = config_.registration;
-    // How far the robot drove since the last registered scan: the paths it was given (its turns
-    // count: the heading's error grows along them), at least the odometry's straight line.
-    const double driven =
-        unregistered_m_ + std::max((odom.translation() - odometry_.back().translation()).norm(),
-                                   path_length(driving_));
-    coarse.bounds = grown_bounds(config_.registration.bounds, config_.bounds_per_m, driven);
-    coarse.selection.voxel_m = std::max(coarse.selection.voxel_m, config_.coarse_voxel_m);
-    coarse.model_voxel_m = std::max(coarse.model_voxel_m, 0.5 * config_.coarse_voxel_m);
-    const registration::PairResult first = registration::register_pair(reference, in_guess, coarse);
-    registration::PairConfig fine = config_.registration;
-    fine.bounds = config_.fine_bounds;
-    const Cloud in_first = transformed(in_guess, first.icp.transform);
-    step.registration = registration::register_pair(reference, in_first, fine);
-    step.registration.icp.iterations += first.icp.iterations;
-    const auto& icp = step.registration.icp;
-    // A result the odometry's bounds do not allow is a slide (along a corridor, a row of
-    // doors), however well it fits: refused like a poor fit.
-    const Eigen::Isometry3d& found = step.registration.reading_pose;
-    step.within_bounds = allowed_by(coarse.bounds, fine.bounds, guess, found);
-    step.registered = icp.correspondences >= config_.min_correspondences &&
-                      icp.rmse_m <= config_.max_rmse_m && step.within_bounds;
-    pose = step.registered ? found : guess;
+    // How far the robot drove since the last accepted registration: the odometry's path through
+    // the scans it was given, at least the paths it was told to drive (unless a scan made on the
+    // way was accepted: its odometry path since is the whole of it).
+    const double planned = anchored_while_driving_ ? 0.0 : unregistered_m_ + path_length(driving_);
+    const double driven = std::max(odometry_path_m_, planned);
+    const Registered r = register_scan(scan, pose, driven);
+    step.registration = r.result;
+    step.within_bounds = r.within_bounds;
+    step.registered = r.accepted;
+    if (r.accepted) pose = r.result.reading_pose;
     unregistered_m_ = step.registered ? 0.0 : driven;
   }
+  // A refused scan's pose is the guess: chaining from it is chaining from the anchor.
+  anchor_pose_ = pose;
+  anchor_odometry_ = odom;
+  if (model_.empty() || step.registered || !config_.register_scans) odometry_path_m_ = 0.0;
+  anchored_while_driving_ = false;
   step.pose = pose;
   model_.push_back(transformed(scan, pose * odom.inverse()));
   poses_.push_back(pose);

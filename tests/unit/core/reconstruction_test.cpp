@@ -1,6 +1,7 @@
 // The reconstruction loop's registration bounds (core/reconstruct/reconstruction.hpp): they grow
 // with the path driven, and a registered pose further from the odometry's guess than they allow
-// is refused; a refused scan is no reference for the next; a long path is driven a leg at a time.
+// is refused; a refused scan is no reference for the next; a long path is driven a leg at a time;
+// a scan made on the way, once registered, is where the next guess chains from.
 // The loop itself runs on the simulated robot: tests/unit/sim/reconstruct_run_test.cpp.
 #include "yawscan/core/reconstruct/reconstruction.hpp"
 
@@ -112,6 +113,45 @@ TEST(Reconstruction, ARefusedScanIsNoReference) {
   const Eigen::Isometry3d err = truth2.inverse() * s2.pose;
   EXPECT_LT(err.translation().head<2>().norm(), 0.02);
   EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle(), 0.2 * kDeg);
+}
+
+// The odometry drifted by `world_error` (its frame off the world's) places a scan of the room
+// from (x, y, yaw) at world_error * truth.
+Cloud drifted_scan(double x, double y, double yaw, const Eigen::Isometry3d& world_error,
+                   std::uint32_t seed) {
+  const Eigen::Isometry3d truth = planar(x, y, yaw);
+  return odometry_scan(x, y, yaw, truth.inverse() * world_error * truth, 0.01, seed);
+}
+
+TEST(Reconstruction, AScanOnTheWayAnchorsTheNextGuess) {
+  ReconstructionConfig config;
+  config.grid_min = {-2, -2};
+  config.grid_max = {12, 10};
+  Reconstruction loop(config);
+  const Eigen::Isometry3d none = Eigen::Isometry3d::Identity();
+  EXPECT_FALSE(loop.localise(drifted_scan(3.0, 4.0, 0.2, none, 1)).tried);  // nothing to fit to
+  ASSERT_FALSE(loop.add_scan(drifted_scan(3.0, 4.0, 0.2, none, 2)).done);
+  // The odometry's frame drifts 0.25 m and 3 deg from the world's on the way.
+  const Eigen::Isometry3d drift = planar(0.25, -0.1, 3 * kDeg) * planar(0, 0, 0).inverse();
+  // 0.5 m on: below localise_every_m (2 m), only the odometry's path grows.
+  const Localisation near = loop.localise(drifted_scan(3.5, 4.0, 0.2, drift, 3));
+  EXPECT_FALSE(near.tried);
+  EXPECT_FALSE(near.registered);
+  // 2.5 m on: registered, at the truth, not where the drifted odometry says.
+  const Localisation far = loop.localise(drifted_scan(5.5, 4.2, 0.3, drift, 4));
+  ASSERT_TRUE(far.tried);
+  EXPECT_TRUE(far.registered);
+  const Eigen::Isometry3d err = planar(5.5, 4.2, 0.3).inverse() * far.pose;
+  EXPECT_LT(err.translation().head<2>().norm(), 0.02);
+  EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle(), 0.2 * kDeg);
+  // Not kept: the model holds the stop's scans alone.
+  EXPECT_EQ(loop.model().size(), 1u);
+  // The next stop, the odometry drifted as much: its guess chains from the scan on the way.
+  const ReconstructionStep s1 = loop.add_scan(drifted_scan(6.0, 4.2, 0.3, drift, 5));
+  const Eigen::Isometry3d guess_err = planar(6.0, 4.2, 0.3).inverse() * s1.guess;
+  EXPECT_LT(guess_err.translation().head<2>().norm(), 0.03);
+  EXPECT_LT(Eigen::AngleAxisd(guess_err.linear()).angle(), 0.3 * kDeg);
+  EXPECT_TRUE(s1.registered);
 }
 
 }  // namespace

@@ -115,6 +115,59 @@ TEST(ReconstructRun, TheLoopScansAtHalfADegreeAtTheInterlacedRate) {
   EXPECT_NEAR(core::to_seconds(c.track.back().time - c.track.front().time), 719 * 2.0 / 75.0, 1e-6);
 }
 
+// The office's first hop, along the start corridor, with and without the scans made on the way.
+ReconstructRun office_hop(bool scan_while_driving) {
+  auto w = world::load_named_world("office");
+  if (!w) {
+    ADD_FAILURE() << w.error().message;
+    return {};
+  }
+  const world::RayCaster caster(*w);
+  core::reconstruct::ReconstructionConfig config;
+  Eigen::AlignedBox2d bounds;
+  for (const auto& wall : w->walls)
+    for (const auto& p : wall.polyline) bounds.extend(p);
+  config.grid_min = bounds.min() - Eigen::Vector2d::Constant(2.0);
+  config.grid_max = bounds.max() + Eigen::Vector2d::Constant(2.0);
+  config.max_scans = 2;
+  ReconstructRunConfig run;
+  run.scan_while_driving = scan_while_driving;
+  match_scan(config.hex_map, run.scan);
+  core::reconstruct::Reconstruction loop(config);
+  return run_reconstruction(caster, loop, run);
+}
+
+// On the way the turning scanner's scans register against the first one, each accepted one
+// within a few centimetres of the truth, and the next stop's guess (the odometry chained from
+// the last of them) starts far closer to the truth than the odometry since the first scan.
+TEST(ReconstructRun, TheScansMadeOnTheWayCorrectTheOdometrysDrift) {
+  const ReconstructRun with = office_hop(true), without = office_hop(false);
+  ASSERT_EQ(with.scans.size(), 2u);
+  ASSERT_EQ(without.scans.size(), 2u);
+  EXPECT_EQ(without.drive_scans, 0);
+  EXPECT_TRUE(without.localisations.empty());
+  EXPECT_GE(with.drive_scans, 2);
+  ASSERT_FALSE(with.localisations.empty());
+  int accepted = 0;
+  for (const LocalisationRecord& l : with.localisations) {
+    if (!l.localisation.registered) continue;
+    ++accepted;
+    EXPECT_LT((l.localisation.pose.translation() - l.truth.translation()).head<2>().norm(), 0.03);
+    EXPECT_LT(
+        std::abs(std::remainder(yaw(l.localisation.pose) - yaw(l.truth), 2 * std::numbers::pi)),
+        0.3 * std::numbers::pi / 180.0);
+  }
+  EXPECT_GE(accepted, 1);
+  const auto guess_error = [](const ReconstructRun& r) {
+    return (r.scans[1].step.guess.translation() - r.scans[1].truth.translation()).head<2>().norm();
+  };
+  // The same first plan: the second stop differs only by how the robot was steered.
+  EXPECT_GT(with.scans[0].step.path.size(), 1u);
+  EXPECT_LT(guess_error(with), 0.5 * guess_error(without))
+      << guess_error(with) << " " << guess_error(without);
+  EXPECT_LT(guess_error(with), 0.05);
+}
+
 // The hexahedral map and the mobility grid share their cells: the grid reads each hex cell at
 // its middle, never at an edge where rounding picks either neighbour.
 TEST(ReconstructRun, TheHexMapsCellsAreTheGridsCells) {

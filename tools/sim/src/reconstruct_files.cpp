@@ -194,6 +194,7 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
         {"t_s", r.time_s},
         {"truth", pose_json(r.truth)},
         {"odometry", pose_json(r.odometry)},
+        {"guess", pose_json(s.guess)},
         {"registered", pose_json(r.registered)},
         {"masked_points", s.masked},
         {"decision", s.done ? "stop" : core::reconstruct::to_string(s.plan.decision)},
@@ -217,6 +218,20 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
     }
     scans.push_back(std::move(j));
   }
+  nlohmann::json localisations = nlohmann::json::array();
+  for (const LocalisationRecord& r : run.localisations) {
+    const auto& l = r.localisation;
+    localisations.push_back({{"after_scan", r.after_scan},
+                             {"t_s", r.time_s},
+                             {"truth", pose_json(r.truth)},
+                             {"odometry", pose_json(r.odometry)},
+                             {"found", pose_json(l.registration.reading_pose)},
+                             {"accepted", l.registered},
+                             {"within_bounds", l.within_bounds},
+                             {"rmse_m", l.registration.icp.rmse_m},
+                             {"iterations", l.registration.icp.iterations},
+                             {"correspondences", l.registration.icp.correspondences}});
+  }
   const auto& cfg = loop.config();
   return {{"format", "yawscan-reconstruction"},
           {"version", 1},
@@ -230,7 +245,9 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
           {"stopped_by_itself", run.stopped_by_itself},
           {"stop_reason", core::reconstruct::to_string(run.stop_reason)},
           {"open_trees_left", loop.topology().open_trees()},
-          {"per_scan", scans}};
+          {"drive_scans", run.drive_scans},
+          {"per_scan", scans},
+          {"localisations", localisations}};
 }
 
 std::string scan_poses_csv(const ReconstructRun& run) {

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -30,6 +31,12 @@ int main(int argc, char** argv) {
   app.add_option("--max-scans", loop.max_scans, "a safety stop")->capture_default_str();
   app.add_option("--max-leg", loop.max_leg_m,
                  "drive at most this far before the next scan (m; 0: the whole path)")
+      ->capture_default_str();
+  app.add_flag("!--no-drive-scans", run_config.scan_while_driving,
+               "no scans on the way (stop and scan alone; none to localise by while driving)");
+  app.add_option("--localise-every", loop.localise_every_m,
+                 "register a scan made on the way once the odometry ran this far since the last "
+                 "accepted registration (m; 0: every one)")
       ->capture_default_str();
   app.add_option("--reliable-range", loop.planner.reliable_range_m)->capture_default_str();
   app.add_option("--max-range", loop.planner.max_range_m)->capture_default_str();
@@ -123,13 +130,29 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "yawscan-sim-reconstruct: %s\n", ok.error().message.c_str());
     return 1;
   }
-  nlohmann::json summary = {{"scans", run.scans.size()},
-                            {"path_m", run.path_m},
-                            {"sim_time_s", run.time_s},
-                            {"wall_time_s", wall},
-                            {"stopped_by_itself", run.stopped_by_itself},
-                            {"stop_reason", core::reconstruct::to_string(run.stop_reason)},
-                            {"out", out}};
+  // The scans registered on the way: how many were accepted, and how far from the truth.
+  std::size_t accepted = 0;
+  double error_sum = 0.0, error_max = 0.0;
+  for (const sim::LocalisationRecord& l : run.localisations) {
+    if (!l.localisation.registered) continue;
+    const double e = (l.localisation.pose.translation() - l.truth.translation()).head<2>().norm();
+    ++accepted;
+    error_sum += e;
+    error_max = std::max(error_max, e);
+  }
+  nlohmann::json summary = {
+      {"scans", run.scans.size()},
+      {"drive_scans", run.drive_scans},
+      {"localisations_tried", run.localisations.size()},
+      {"localisations_accepted", accepted},
+      {"localisation_error_mean_m", accepted ? error_sum / double(accepted) : 0.0},
+      {"localisation_error_max_m", error_max},
+      {"path_m", run.path_m},
+      {"sim_time_s", run.time_s},
+      {"wall_time_s", wall},
+      {"stopped_by_itself", run.stopped_by_itself},
+      {"stop_reason", core::reconstruct::to_string(run.stop_reason)},
+      {"out", out}};
   std::printf("%s\n", summary.dump().c_str());
   return 0;
 }

@@ -6,7 +6,9 @@
 // that into the mobility grid, add a node to the topological map and choose the next scanning
 // position (§4.2, §6.2) — or, as the baseline, the nearest frontier — and plan the path there.
 // No I/O, threads or clocks: the caller scans, drives the path and calls add_scan() again, until
-// a step says done. Every registered scan is kept (the model).
+// a step says done. Every registered scan is kept (the model). The scans the turning scanner
+// makes while the robot drives the path go to localise(): registered against the model like a
+// stop's scan, they correct the pose the next guess chains from, and are not kept.
 #pragma once
 
 #include <cstdint>
@@ -82,6 +84,12 @@ struct ReconstructionConfig {
   // three seeds the office's mean errors 0.10 / 0.06 / 0.10 m against 0.38 / 0.10 / 0.13 m).
   // 0: the whole path.
   double max_leg_m = 8.0;
+  // localise(): a scan made while driving is registered once the odometry has run this far since
+  // the last accepted registration (others only extend that path); 0: every one.
+  double localise_every_m = 2.0;
+  // ... and refused with fewer pairs than this (its good fits in the office have 9-39k; one with
+  // 447, where the scan saw little of the model, was accepted 0.45 m off).
+  std::size_t localise_min_correspondences = 3000;
 };
 
 // Why a step ended the loop.
@@ -97,6 +105,7 @@ const char* to_string(StopReason r);
 struct ReconstructionStep {
   int scan = 0;                           // index of the scan just added
   Eigen::Isometry3d pose;                 // its registered (localised) base pose
+  Eigen::Isometry3d guess;                // the odometry's, chained from the last registration
   registration::PairResult registration;  // empty for the first scan
   bool registered = false;  // false: first scan, or refused (the odometry's pose kept)
   // The registration's result (kept or refused) lies within the odometry's bounds (allowed_by());
@@ -110,12 +119,27 @@ struct ReconstructionStep {
   StopReason stop_reason = StopReason::kNone;
 };
 
+// What localise() made of a scan taken while driving.
+struct Localisation {
+  Eigen::Isometry3d pose;                 // its origin's registered pose (the guess if refused)
+  registration::PairResult registration;  // empty when not tried
+  bool tried = false;                     // false: too close to the last accepted registration
+  bool registered = false;                // accepted: the next guesses chain from `pose`
+  bool within_bounds = false;
+};
+
 class Reconstruction {
  public:
   explicit Reconstruction(ReconstructionConfig config);
 
   // `scan` in the odometry's world frame (origin and points), as the assembler made it.
   ReconstructionStep add_scan(const Cloud& scan);
+  // A scan made while driving the last step's path, in the odometry's world frame (its origin:
+  // the pose at its reference time, best its middle; its track: one odometry pose per line, in
+  // order): registered against
+  // the accepted scans as add_scan() does, its pose, if accepted, is where the next guess chains
+  // from. Neither kept in the model nor mapped.
+  Localisation localise(const Cloud& scan);
 
   const std::vector<Cloud>& model() const { return model_; }  // registered, masked
   const std::vector<Eigen::Isometry3d>& poses() const { return poses_; }
@@ -134,8 +158,29 @@ class Reconstruction {
   HexMap hex_;
   std::vector<Cloud> model_;
   std::vector<Eigen::Isometry3d> poses_, odometry_;
+  // A registration's result: the reading's pose found, whether it is accepted, and within bounds.
+  struct Registered {
+    registration::PairResult result;
+    bool accepted = false, within_bounds = false;
+  };
+  // `scan` (odometry frame) registered from `guess` after `driven_m` metres since the anchor.
+  Registered register_scan(const Cloud& scan, const Eigen::Isometry3d& guess, double driven_m);
+  // The odometry's polyline through `scan`'s track (its origin without one), extending
+  // odometry_path_m_.
+  void follow_odometry(const Cloud& scan);
+  // The guess for an odometry pose: chained from the last accepted registration (the anchor).
+  Eigen::Isometry3d guess(const Eigen::Isometry3d& odom) const {
+    return anchor_pose_ * anchor_odometry_.inverse() * odom;
+  }
+
   std::vector<bool> reference_;  // the first scan and the registered ones: registered against
   double unregistered_m_ = 0.0;  // driven between the last registered scan and the previous one
+  // The last accepted registration (a stop's scan or one made while driving) and its odometry.
+  Eigen::Isometry3d anchor_pose_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d anchor_odometry_ = Eigen::Isometry3d::Identity();
+  double odometry_path_m_ = 0.0;  // the odometry's path since the anchor, from the scans' tracks
+  std::optional<Eigen::Vector3d> last_odometry_;  // the last odometry position seen
+  bool anchored_while_driving_ = false;           // localise() accepted one on this path
   std::vector<Eigen::Vector2d> visited_;
   std::vector<Eigen::Vector2d> driving_;  // the path planned at the last step, driven since
 };

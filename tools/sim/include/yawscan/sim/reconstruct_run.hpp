@@ -2,8 +2,12 @@
 // stands, takes a whole yawing scan (static_scan.hpp, the people walking on meanwhile), hands it
 // to core::reconstruct::Reconstruction in its odometry's frame, and drives the path it gets back
 // — turning on the spot towards each waypoint, then straight — with an odometry that drifts
-// (scale and heading error per metre, seeded), until the loop says done. Time advances by the
-// scan's duration and the drive at the configured speeds (where the people are).
+// (scale and heading error per metre, seeded), until the loop says done. The drive is simulated
+// line by line (the LMS's 75 Hz): the heading's error grows as the robot goes, and the turning
+// scanner makes a 1 deg scan every 4.8 s on the way, each line cast from the true pose of its
+// time and placed by the odometry's, which the loop's localise() registers; an accepted one
+// corrects where the robot believes it is, and the rest of the path is driven from there. Time
+// advances by the scan's duration and the drive at the configured speeds (where the people are).
 #pragma once
 
 #include <cstdint>
@@ -26,8 +30,13 @@ StaticScanConfig reconstruction_scan();
 // The hexahedral map's expected point density (HexMapConfig's line and beam steps) for `scan`.
 void match_scan(core::reconstruct::HexMapConfig& hex, const StaticScanConfig& scan);
 
+// The scans made while driving: the daemon's, 360 lines x 181 beams (1 deg x 1 deg), 4.8 s.
+StaticScanConfig driving_scan();
+
 struct ReconstructRunConfig {
   StaticScanConfig scan = reconstruction_scan();  // mount, lines, beams (time_s set per scan)
+  StaticScanConfig drive_scan = driving_scan();   // made on the way (time_s set per scan)
+  bool scan_while_driving = true;                 // false: stop and scan alone
   double speed_m_s = 0.3;
   double turn_rad_s = 0.5;
   double odometry_scale_error = 0.02;      // distance driven reads this much long
@@ -41,8 +50,18 @@ struct ScanRecord {
   core::reconstruct::ReconstructionStep step;
 };
 
+// A scan made on the way that the loop registered (Localisation::tried).
+struct LocalisationRecord {
+  int after_scan = 0;                 // on the path from this stop's scan
+  Eigen::Isometry3d truth, odometry;  // at its origin (its middle line)
+  double time_s = 0.0;                // its middle line's time
+  core::reconstruct::Localisation localisation;
+};
+
 struct ReconstructRun {
   std::vector<ScanRecord> scans;
+  std::vector<LocalisationRecord> localisations;
+  int drive_scans = 0;             // made on the way, tried or not
   double path_m = 0.0;             // driven, true
   double time_s = 0.0;             // simulated, to the last scan's end
   bool stopped_by_itself = false;  // the planner ran out of trees (frontiers)
