@@ -184,8 +184,7 @@ Localisation Reconstruction::localise(const Cloud& raw) {
   out.tried = true;
   out.registration = r.result;
   out.within_bounds = r.within_bounds;
-  out.registered =
-      r.accepted && r.result.icp.correspondences >= config_.localise_min_correspondences;
+  out.registered = r.accepted;
   if (out.registered) {
     out.pose = r.result.reading_pose;
     anchor_pose_ = out.pose;

@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
   if (perfect) {
     loop.register_scans = false;
     run_config.odometry_scale_error = run_config.odometry_yaw_error_rad_m = 0.0;
+    run_config.scan_while_driving = false;  // nothing to localise by
   }
   const sim::world::RayCaster caster(*world);
   core::reconstruct::Reconstruction reconstruction(loop);

@@ -57,8 +57,10 @@ struct ReconstructionConfig {
   registration::PairConfig registration = loop_registration();
   // A registration is refused (the odometry's guess stands) with fewer pairs or a larger RMS,
   // or when it moved the guess further than the odometry's bounds (grown_bounds()) allow. The
-  // office's good fits have an RMS of 1.0-1.8 cm, its slides and aliases up to 4-5 cm.
-  std::size_t min_correspondences = 300;
+  // office's good fits have an RMS of 1.0-1.8 cm, its slides and aliases up to 4-5 cm; a good
+  // stop's fit has 10-140k pairs, a good one on the way 5-40k, and fits on 447-2,244 pairs (a
+  // scan that saw little of the model near it) were accepted 0.2-0.5 m off.
+  std::size_t min_correspondences = 3000;
   double max_rmse_m = 0.025;
   HexMapConfig hex_map = loop_hex_map();
   PlannerConfig planner;
@@ -87,9 +89,6 @@ struct ReconstructionConfig {
   // localise(): a scan made while driving is registered once the odometry has run this far since
   // the last accepted registration (others only extend that path); 0: every one.
   double localise_every_m = 2.0;
-  // ... and refused with fewer pairs than this (its good fits in the office have 9-39k; one with
-  // 447, where the scan saw little of the model, was accepted 0.45 m off).
-  std::size_t localise_min_correspondences = 3000;
 };
 
 // Why a step ended the loop.
