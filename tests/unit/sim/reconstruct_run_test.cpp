@@ -124,11 +124,7 @@ ReconstructRun office_hop(bool scan_while_driving) {
   }
   const world::RayCaster caster(*w);
   core::reconstruct::ReconstructionConfig config;
-  Eigen::AlignedBox2d bounds;
-  for (const auto& wall : w->walls)
-    for (const auto& p : wall.polyline) bounds.extend(p);
-  config.grid_min = bounds.min() - Eigen::Vector2d::Constant(2.0);
-  config.grid_max = bounds.max() + Eigen::Vector2d::Constant(2.0);
+  span_walls(config, *w);
   config.max_scans = 2;
   ReconstructRunConfig run;
   run.scan_while_driving = scan_while_driving;

@@ -44,24 +44,29 @@ core::Cloud placed_by_odometry(core::Cloud c, const std::vector<Eigen::Isometry3
   return c;
 }
 
-}  // namespace
-
-StaticScanConfig reconstruction_scan() {
+StaticScanConfig lms_scan(int lines, int beams) {
   StaticScanConfig c;
   c.mount = default_mount();
-  c.lines = 720;
-  c.beams = 361;
+  c.lines = lines;
+  c.beams = beams;
   c.line_period_s = lms_line_period_s(c.beams);
   return c;
 }
 
-StaticScanConfig driving_scan() {
-  StaticScanConfig c;
-  c.mount = default_mount();
-  c.lines = 360;
-  c.beams = 181;
-  c.line_period_s = lms_line_period_s(c.beams);
-  return c;
+}  // namespace
+
+StaticScanConfig reconstruction_scan() { return lms_scan(720, 361); }
+
+StaticScanConfig driving_scan() { return lms_scan(360, 181); }
+
+void span_walls(core::reconstruct::ReconstructionConfig& loop, const world::World& world,
+                double margin_m) {
+  Eigen::AlignedBox2d bounds;
+  for (const auto& wall : world.walls)
+    for (const auto& p : wall.polyline) bounds.extend(p);
+  if (bounds.isEmpty()) return;
+  loop.grid_min = bounds.min() - Eigen::Vector2d::Constant(margin_m);
+  loop.grid_max = bounds.max() + Eigen::Vector2d::Constant(margin_m);
 }
 
 void match_scan(core::reconstruct::HexMapConfig& hex, const StaticScanConfig& scan) {

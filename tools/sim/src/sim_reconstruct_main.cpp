@@ -91,14 +91,7 @@ int main(int argc, char** argv) {
   }
   loop.strategy = strategy == "paper" ? core::reconstruct::Strategy::kPaper
                                       : core::reconstruct::Strategy::kFrontier;
-  // The mobility grid spans the world's walls with a margin (the robot does not know more).
-  Eigen::AlignedBox2d bounds;
-  for (const auto& wall : world->walls)
-    for (const auto& p : wall.polyline) bounds.extend(p);
-  if (!bounds.isEmpty()) {
-    loop.grid_min = bounds.min() - Eigen::Vector2d::Constant(2.0);
-    loop.grid_max = bounds.max() + Eigen::Vector2d::Constant(2.0);
-  }
+  sim::span_walls(loop, *world);
   run_config.scan.line_period_s = sim::lms_line_period_s(run_config.scan.beams);
   sim::match_scan(loop.hex_map, run_config.scan);
   loop.plan_by_path = !by_line;

@@ -27,6 +27,10 @@ namespace yawscan::sim {
 // sampled every 10 cm and most of it is more than 3 cm from a point; at 0.5 deg, every 5 cm.
 StaticScanConfig reconstruction_scan();
 
+// The mobility grid spanning the world's walls with a margin (the robot knows no more).
+void span_walls(core::reconstruct::ReconstructionConfig& loop, const world::World& world,
+                double margin_m = 2.0);
+
 // The hexahedral map's expected point density (HexMapConfig's line and beam steps) for `scan`.
 void match_scan(core::reconstruct::HexMapConfig& hex, const StaticScanConfig& scan);
 
