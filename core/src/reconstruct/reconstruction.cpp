@@ -47,6 +47,19 @@ Cloud nearest_scans(const std::vector<Cloud>& model, const std::vector<bool>& re
   return out;
 }
 
+// The odometry's path along `scan`'s track after its origin (a scan made while driving is
+// referred to a line within it): what a pose at the origin has still to account for.
+double track_after_origin(const Cloud& scan) {
+  double length = 0.0;
+  Eigen::Vector3d last = scan.origin.translation;
+  for (const StampedPose& p : scan.track) {
+    if (p.time <= scan.origin.time) continue;
+    length += (p.translation - last).norm();
+    last = p.translation;
+  }
+  return length;
+}
+
 double path_length(const std::vector<Eigen::Vector2d>& path) {
   double length = 0.0;
   for (std::size_t i = 0; i + 1 < path.size(); ++i) length += (path[i + 1] - path[i]).norm();
@@ -179,8 +192,10 @@ Localisation Reconstruction::localise(const Cloud& raw) {
   std::vector<std::int32_t> grid;
   std::vector<std::uint8_t> masked;
   const bool any = mask_dynamic(raw, config_.mask, grid, masked).masked > 0;
+  // Driven to its origin: the path so far less the part of its track after the origin.
+  const double after = track_after_origin(raw);
   const Registered r =
-      register_scan(any ? without_masked(raw, masked) : raw, out.pose, odometry_path_m_);
+      register_scan(any ? without_masked(raw, masked) : raw, out.pose, odometry_path_m_ - after);
   out.tried = true;
   out.registration = r.result;
   out.within_bounds = r.within_bounds;
@@ -189,7 +204,8 @@ Localisation Reconstruction::localise(const Cloud& raw) {
     out.pose = r.result.reading_pose;
     anchor_pose_ = out.pose;
     anchor_odometry_ = odom;
-    odometry_path_m_ = unregistered_m_ = 0.0;
+    odometry_path_m_ = after;  // since the anchor, its origin
+    unregistered_m_ = 0.0;
     anchored_while_driving_ = true;
   }
   return out;

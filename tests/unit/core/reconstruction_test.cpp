@@ -131,7 +131,8 @@ TEST(Reconstruction, AScanOnTheWayAnchorsTheNextGuess) {
   const Eigen::Isometry3d none = Eigen::Isometry3d::Identity();
   EXPECT_FALSE(loop.localise(drifted_scan(3.0, 4.0, 0.2, none, 1)).tried);  // nothing to fit to
   ASSERT_FALSE(loop.add_scan(drifted_scan(3.0, 4.0, 0.2, none, 2)).done);
-  // The odometry's frame drifts 0.25 m and 3 deg from the world's on the way.
+  // The odometry's frame drifts 0.25 m and 3 deg from the world's on the way (planar() is 0.3 m
+  // up: its inverse takes that out again).
   const Eigen::Isometry3d drift = planar(0.25, -0.1, 3 * kDeg) * planar(0, 0, 0).inverse();
   // 0.5 m on: below localise_every_m (2 m), only the odometry's path grows.
   const Localisation near = loop.localise(drifted_scan(3.5, 4.0, 0.2, drift, 3));
@@ -146,6 +147,8 @@ TEST(Reconstruction, AScanOnTheWayAnchorsTheNextGuess) {
   EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle(), 0.2 * kDeg);
   // Not kept: the model holds the stop's scans alone.
   EXPECT_EQ(loop.model().size(), 1u);
+  // The next is counted from it: 0.3 m on, it is not tried.
+  EXPECT_FALSE(loop.localise(drifted_scan(5.8, 4.2, 0.3, drift, 6)).tried);
   // The next stop, the odometry drifted as much: its guess chains from the scan on the way.
   const ReconstructionStep s1 = loop.add_scan(drifted_scan(6.0, 4.2, 0.3, drift, 5));
   const Eigen::Isometry3d guess_err = planar(6.0, 4.2, 0.3).inverse() * s1.guess;

@@ -159,6 +159,7 @@ TEST(ReconstructRun, TheScansMadeOnTheWayCorrectTheOdometrysDrift) {
   };
   // The same first plan: the second stop differs only by how the robot was steered.
   EXPECT_GT(with.scans[0].step.path.size(), 1u);
+  EXPECT_EQ(with.scans[0].step.path, without.scans[0].step.path);
   EXPECT_LT(guess_error(with), 0.5 * guess_error(without))
       << guess_error(with) << " " << guess_error(without);
   EXPECT_LT(guess_error(with), 0.05);

@@ -19,6 +19,9 @@ struct Pose2 {
   double x = 0, y = 0, yaw = 0;
 };
 
+// A waypoint a correction leaves this close is reached.
+constexpr double kReaimTolerance_m = 0.1;
+
 double yaw_of(const Eigen::Isometry3d& t) { return std::atan2(t.linear()(1, 0), t.linear()(0, 0)); }
 
 // What the assembler makes of a scan made while driving: each line placed by the odometry's pose
@@ -130,8 +133,8 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
       odom.x += forward * std::cos(odom.yaw);
       odom.y += forward * std::sin(odom.yaw);
       run.path_m += driven;
-      const double line_t = t;
       t += period;
+      const double line_t = t;  // the line measured where this period's motion ended
       if (!config.scan_while_driving) return false;
       if (line_truth.empty()) scan_start = line_t;
       const double floor = w.floor_z({truth.x, truth.y});
@@ -159,13 +162,15 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
     };
     const double turn_step = config.turn_rad_s * period, forward_step = config.speed_m_s * period;
     for (std::size_t i = 1; i < path.size(); ++i) {
-      // After a correction the waypoint is aimed at again from the corrected belief.
-      for (bool again = true; again;) {
+      // After a correction the waypoint is aimed at again from the corrected belief, unless that
+      // leaves it within kReaimTolerance (rather than turning round for the last centimetres).
+      bool again = true;
+      for (double tolerance = 1e-6; again; tolerance = kReaimTolerance_m) {
         again = false;
         const Eigen::Isometry3d belief = correction * planar(odom.x, odom.y, 0.0, odom.yaw);
         const Eigen::Vector2d d = path[i] - belief.translation().head<2>();
         const double len = d.norm();
-        if (len < 1e-6) break;
+        if (len < tolerance) break;
         const double turn =
             std::remainder(std::atan2(d.y(), d.x()) - yaw_of(belief), 2.0 * std::numbers::pi);
         for (double left = turn; std::abs(left) > 1e-12 && !again;) {

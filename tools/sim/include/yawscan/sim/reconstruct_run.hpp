@@ -7,7 +7,8 @@
 // scanner makes a 1 deg scan every 4.8 s on the way, each line cast from the true pose of its
 // time and placed by the odometry's, which the loop's localise() registers; an accepted one
 // corrects where the robot believes it is, and the rest of the path is driven from there. Time
-// advances by the scan's duration and the drive at the configured speeds (where the people are).
+// advances by the scan's duration and by a line period per step of the drive at the configured
+// speeds (where the people are).
 #pragma once
 
 #include <cstdint>
