@@ -249,7 +249,6 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   step.pose = pose;
   model_.push_back(transformed(scan, pose * odom.inverse()));
   poses_.push_back(pose);
-  odometry_.push_back(odom);
   reference_.push_back(model_.size() == 1 || step.registered || !config_.register_scans);
 
   // §4.1: the hexahedral map about the scanner, merged into the mobility grid.

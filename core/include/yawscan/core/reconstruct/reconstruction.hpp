@@ -156,7 +156,7 @@ class Reconstruction {
   std::optional<HexMapAccumulator> accumulator_;
   HexMap hex_;
   std::vector<Cloud> model_;
-  std::vector<Eigen::Isometry3d> poses_, odometry_;
+  std::vector<Eigen::Isometry3d> poses_;
   // A registration's result: the reading's pose found, whether it is accepted, and within bounds.
   struct Registered {
     registration::PairResult result;
