@@ -165,8 +165,10 @@ void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> sele
 
 // The PCA normal of `pts` (n >= 3), or zero where the plane is not determined: thin across
 // compared with its narrower extent along the surface (a scan line's collinear samples, or two
-// lines at grazing incidence, tilt the normal by the noise over that extent).
-Eigen::Vector3f Icp::plane_normal(const Eigen::Vector3f* pts, std::size_t n) const {
+// lines at grazing incidence, tilt the normal by the noise over that extent) — or, with
+// `noisy` (a scan's window, only centimetres wide near the scanner), as thin as the range noise
+// and still clearly wider than thick.
+Eigen::Vector3f Icp::plane_normal(const Eigen::Vector3f* pts, std::size_t n, bool noisy) const {
   if (n < 3) return Eigen::Vector3f::Zero();
   Eigen::Vector3f mean = Eigen::Vector3f::Zero();
   for (std::size_t q = 0; q < n; ++q) mean += pts[q];
@@ -179,8 +181,11 @@ Eigen::Vector3f Icp::plane_normal(const Eigen::Vector3f* pts, std::size_t n) con
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
   eig.computeDirect(cov);
   const Eigen::Vector3f lambda = eig.eigenvalues();  // ascending
-  if (!(lambda.sum() > 0.0f) || lambda[0] > float(config_.max_thickness_ratio) * lambda[1])
-    return Eigen::Vector3f::Zero();
+  const float noise_sq = float(config_.plane_noise_m * config_.plane_noise_m);
+  const bool thin = lambda[0] <= float(config_.max_thickness_ratio) * lambda[1] ||
+                    (noisy && lambda[0] <= noise_sq * float(n) &&
+                     lambda[0] <= float(config_.noisy_thickness_ratio) * lambda[1]);
+  if (!(lambda.sum() > 0.0f) || !thin) return Eigen::Vector3f::Zero();
   return eig.eigenvectors().col(0).normalized();
 }
 
@@ -193,7 +198,7 @@ void Icp::tree_normals() {
   for (std::size_t i = 0; i < model_.size(); ++i) {
     const std::size_t found = tree_->index.knnSearch(model_[i].data(), k, idx.data(), dist.data());
     for (std::size_t q = 0; q < found; ++q) pts[q] = model_[idx[q]];
-    model_normal_[i] = plane_normal(pts.data(), found);
+    model_normal_[i] = plane_normal(pts.data(), found, false);
   }
 }
 
@@ -238,7 +243,7 @@ bool Icp::grid_normals(const PointsView& model) {
         if (j >= 0 && (model_[std::size_t(j)] - model_[k]).squaredNorm() <= limit_sq)
           pts[n++] = model_[std::size_t(j)];
       }
-    if (n >= 5) model_normal_[k] = plane_normal(pts, n);
+    if (n >= 5) model_normal_[k] = plane_normal(pts, n, true);
   }
   return true;
 }

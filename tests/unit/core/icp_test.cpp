@@ -211,28 +211,53 @@ TEST(Icp, TheOdometryGatesShutOutAPersonTheModelDoesNotHave) {
   EXPECT_LE(r.correspondences, base.correspondences + 100u);
 }
 
+// The slab scene below, sampled every 4 cm: a face of the slab at face_x, the wall running north
+// of it and the floor west or east of it; `noise_m` of Gaussian noise on every coordinate. With
+// `scanned`, organised as a scan (each surface its own lines, the samples its beams) and with a
+// recess in the north wall whose west-facing end at x = 3 both scanners see.
+Cloud slab_scene(double face_x, bool west, double noise_m = 0.0, std::uint32_t seed = 1,
+                 bool scanned = false) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.0f, float(noise_m));
+  Cloud c;
+  std::uint32_t line = 0;
+  std::uint16_t beam = 0;
+  auto add = [&](double x, double y, double z) {
+    CloudPoint q;
+    q.world = Eigen::Vector3f(float(x), float(y), float(z));
+    if (noise_m > 0.0) q.world += Eigen::Vector3f(noise(rng), noise(rng), noise(rng));
+    q.intensity = 0.3f;
+    if (scanned) {
+      q.line = line;
+      q.beam = beam++;
+    }
+    c.push(q);
+  };
+  const auto next_line = [&] {
+    ++line;
+    beam = 0;
+  };
+  for (double a = -1.5; a <= 1.5; a += 0.04, next_line())
+    for (double z = 0.05; z <= 2.0; z += 0.04) add(face_x, a, z);  // the slab's face
+  line += 2;                                                       // not neighbours
+  for (double x = -3.0; x <= 3.0; x += 0.04, next_line())
+    for (double z = 0.05; z <= 2.0; z += 0.04) add(x, 2.0, z);  // the wall to the north
+  line += 2;
+  for (double x = 0.1; x <= 3.0; x += 0.04, next_line())
+    for (double y = -1.5; y <= 1.9; y += 0.04) add(west ? -x : face_x + x, y, 0.0);  // floor
+  line += 2;
+  if (scanned)
+    for (double y = 1.6; y <= 2.0; y += 0.04, next_line())
+      for (double z = 0.05; z <= 2.0; z += 0.04) add(3.0, y, z);
+  return c;
+}
+
 // A 12 cm thick wall between two rooms: the model's scanner saw its west face, the reading's its
 // east face; both saw the wall running north of them and the floor. The two faces pair up and
 // pull the reading 12 cm west unless the gate knows which side each scanner stood on; with the
 // scanners' positions it rejects those pairs and the fit stays where the shared surfaces hold it.
 TEST(Icp, TheSameSideGateKeepsAWallsTwoFacesApart) {
-  auto scene = [](double face_x, bool west) {
-    Cloud c;
-    auto add = [&](double x, double y, double z) {
-      CloudPoint q;
-      q.world = Eigen::Vector3f(float(x), float(y), float(z));
-      q.intensity = 0.3f;
-      c.push(q);
-    };
-    for (double a = -1.5; a <= 1.5; a += 0.04)
-      for (double z = 0.05; z <= 2.0; z += 0.04) add(face_x, a, z);  // the slab's face
-    for (double x = -3.0; x <= 3.0; x += 0.04)
-      for (double z = 0.05; z <= 2.0; z += 0.04) add(x, 2.0, z);  // the wall to the north
-    for (double x = 0.1; x <= 3.0; x += 0.04)
-      for (double y = -1.5; y <= 1.9; y += 0.04) add(west ? -x : face_x + x, y, 0.0);  // floor
-    return c;
-  };
-  const Cloud model = scene(0.0, true), reading = scene(0.12, false);
+  const Cloud model = slab_scene(0.0, true), reading = slab_scene(0.12, false);
   const std::vector<Eigen::Vector3f> model_views(model.size(), Eigen::Vector3f(-2.0f, 0, 1)),
       reading_views(reading.size(), Eigen::Vector3f(2.12f, 0, 1));
   const Eigen::Isometry3d guess = planar(0.0, 0.02, 0.0);  // truth: identity
@@ -254,6 +279,33 @@ TEST(Icp, TheSameSideGateKeepsAWallsTwoFacesApart) {
   const IcpResult b = blind.align(world_points(reading), {}, guess, {}, kPivot);
   EXPECT_EQ(b.rejected_side, 0u);
   EXPECT_LT(b.transform.translation().x(), -0.04) << b.transform.translation().transpose();
+}
+
+// The same wall scanned, with 1 cm of noise on every point, sampled every 4 cm: a 5 x 5 window of
+// lines and beams spans a few centimetres, as little along the surface as the noise is across it
+// (as at 0.5 deg 2-3 m from the scanner). Refused as not thin by the ratio alone, the faces had
+// no normals, passed the same-side gate unchecked and pulled the fit through; as thin as the
+// noise and clearly wider than thick, they have them.
+TEST(Icp, NoisyPlanesHaveNormalsForTheSameSideGate) {
+  const Cloud model = slab_scene(0.0, true, 0.01, 1, true),
+              reading = slab_scene(0.12, false, 0.01, 2, true);
+  const std::vector<Eigen::Vector3f> model_views(model.size(), Eigen::Vector3f(-2.0f, 0, 1)),
+      reading_views(reading.size(), Eigen::Vector3f(2.12f, 0, 1));
+  const Eigen::Isometry3d guess = planar(0.0, 0.02, 0.0);  // truth: identity
+  const auto fit = [&](IcpConfig config) {
+    config.intensity_epsilon = -1.0;  // the synthetic echoes ignore the incidence
+    Icp icp(config);
+    icp.set_model(world_points(model), {}, model_views);
+    return icp.align(world_points(reading), {}, guess, {}, kPivot, reading_views);
+  };
+  const IcpResult r = fit({});
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(r.transform.translation().head<2>().norm(), 0.01)
+      << r.transform.translation().transpose();
+  // The thickness ratio alone: pulled through the wall (the niche's end holds it, less strongly).
+  const IcpResult ratio_only = fit({.plane_noise_m = 0.0});
+  EXPECT_LT(ratio_only.transform.translation().x(), -0.04)
+      << ratio_only.transform.translation().transpose();
 }
 
 // With the scanners' positions the intensity gate compares reflectivities: a wall (reflectivity

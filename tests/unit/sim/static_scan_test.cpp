@@ -167,8 +167,12 @@ TEST_F(OfficeScans, ModifiedIcpRegistersTwoScansToACentimetreAndATenthOfADegree)
 // the reading's odometry 12 cm long. The walls fit at any shift along the corridor; a few pairs
 // (door frames, the corridor's end) fix its length, and they lie 12 cm off. The paper's SVD
 // update with the size gate at its last floor (5 cm) from the start stays where the odometry left
-// it: the gate drops those pairs, and the walls' feet hold the rest. The loop's registration —
-// the point-to-plane update, the gate's floor from 20 cm down — finds the length. Prints all four.
+// it: the gate drops those pairs, and the walls' feet hold the rest — with normals by the
+// thickness ratio alone (most of the walls near the scanners without one, paired point to
+// point). With the noise's test (IcpConfig::plane_noise_m) every variant finds it, and so does the
+// loop's registration — the point-to-plane update, the gate's floor from 20 cm down: 5.4 mm and
+// 0.11 deg here against 4.1 mm and 0.085 deg by the ratio (the noisier normals cost a little on
+// this hop; in the loop they keep doorways' scans off the wall's other face). Prints all.
 TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
   const Eigen::Isometry3d a = planar(1.5, 7.6, 0.0), b = planar(7.21, 6.79, -19.28);
   const StaticScan ref = scan(a, 5), reading = scan(b, 6);
@@ -179,17 +183,21 @@ TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
     const char* name;
     IcpUpdate update;
     bool annealed;
+    bool ratio_only;
     core::registration::PairResult result;
   };
-  Run runs[] = {{"svd, 5 cm floor", IcpUpdate::kSvd, false, {}},
-                {"svd, 20 cm floor down", IcpUpdate::kSvd, true, {}},
-                {"plane, 5 cm floor", IcpUpdate::kPlane, false, {}},
-                {"plane, 20 cm floor down (the loop's)", IcpUpdate::kPlane, true, {}}};
+  Run runs[] = {{"svd, 5 cm floor, by the ratio", IcpUpdate::kSvd, false, true, {}},
+                {"plane, 20 cm floor down, by the ratio", IcpUpdate::kPlane, true, true, {}},
+                {"svd, 5 cm floor", IcpUpdate::kSvd, false, false, {}},
+                {"svd, 20 cm floor down", IcpUpdate::kSvd, true, false, {}},
+                {"plane, 5 cm floor", IcpUpdate::kPlane, false, false, {}},
+                {"plane, 20 cm floor down (the loop's)", IcpUpdate::kPlane, true, false, {}}};
   for (Run& run : runs) {
     core::registration::PairConfig config = core::reconstruct::loop_registration();
     config.bounds.horizontal_m = 0.35;  // tighter than the loop's 0.2 + 0.05 x 5.8 m
     config.icp.update = run.update;
     if (!run.annealed) config.icp.start_gate_m = config.icp.min_gate_m;
+    if (run.ratio_only) config.icp.plane_noise_m = 0.0;
     run.result = core::registration::register_pair(ref.cloud, off, config);
     const Eigen::Isometry3d err = b.inverse() * run.result.reading_pose;
     std::printf("%-38s %5.1f mm %.3f deg, %3d iterations\n", run.name,
@@ -200,11 +208,12 @@ TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
     return (b.inverse() * run.result.reading_pose).translation().norm();
   };
   EXPECT_GT(error_m(runs[0]), 0.05);
-  const Run& loop = runs[3];
+  EXPECT_LT(error_m(runs[2]), 0.01);
+  const Run& loop = runs[5];
   EXPECT_TRUE(loop.result.icp.converged);
   EXPECT_LT(error_m(loop), 0.01);
   EXPECT_LT(Eigen::AngleAxisd((b.inverse() * loop.result.reading_pose).linear()).angle(),
-            0.1 * kDeg);
+            0.15 * kDeg);
 }
 
 // Paper 000 §6.1's horizontal mask against the simulator's people (their points are known): scans

@@ -69,14 +69,21 @@ struct IcpConfig {
   // tangent plane (the PCA normal of its neighbours — in line and beam for an organised scan,
   // else its `normal_neighbours` nearest points — where they are thin
   // across compared with their narrower extent along the surface: lambda_min <=
-  // max_thickness_ratio x lambda_mid) takes the reading point's foot
+  // max_thickness_ratio x lambda_mid, or their RMS distance from the plane within plane_noise_m
+  // and lambda_min <= noisy_thickness_ratio x lambda_mid) takes the reading point's foot
   // on it as the correspondence; elsewhere (edges, clutter) the sample itself. Removes the pull of
   // the samples' spacing along surfaces (for either update, IcpUpdate). kPlain never
-  // projects (the point-to-point baseline).
+  // projects (the point-to-point baseline). The noise's test: within 2-3 m of the scanner a
+  // 5 x 5 window at 0.5 deg spans a few centimetres, and 1 cm of range noise made the ratio
+  // refuse 83-100 % of a wall's points there; without normals the same-side gate passed them,
+  // and a doorway's scan paired the room face of a 12 cm wall with the corridor face, turning
+  // the fit 2 deg (docs/registration.md "The gates").
   bool project_to_surface = true;
   IcpUpdate update = IcpUpdate::kSvd;
   int normal_neighbours = 8;
   double max_thickness_ratio = 0.02;
+  double plane_noise_m = 0.015;
+  double noisy_thickness_ratio = 0.25;
   // kModified, with the scanners' positions given (set_model's and align()'s `views`): a pair
   // only where the reading's scanner stands on the side of the model's surface its own scanner
   // saw. The two faces of one wall, seen from the rooms either side, are 10-15 cm apart and
@@ -137,7 +144,7 @@ class Icp {
 
  private:
   struct Tree;
-  Eigen::Vector3f plane_normal(const Eigen::Vector3f* pts, std::size_t n) const;
+  Eigen::Vector3f plane_normal(const Eigen::Vector3f* pts, std::size_t n, bool noisy) const;
   void tree_normals();
   bool grid_normals(const PointsView& model);  // false: not a plausible scan grid
 
