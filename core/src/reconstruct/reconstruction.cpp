@@ -17,20 +17,28 @@ StampedPose moved(const StampedPose& p, const Eigen::Isometry3d& t) {
 }
 
 // The model a scan registers against: the `k` scans nearest to `p` among those `reference` marks
-// (the first and the registered ones), in one cloud whose line numbers stay distinct per scan (so
-// each keeps its line/beam organisation for normals).
-Cloud nearest_scans(const std::vector<Cloud>& model, const std::vector<bool>& reference,
-                    const Eigen::Vector3d& p, int k) {
+// (the first and the registered ones), nearest first.
+std::vector<std::size_t> nearest_scans(const std::vector<Cloud>& model,
+                                       const std::vector<bool>& reference, const Eigen::Vector3d& p,
+                                       int k) {
   std::vector<std::pair<double, std::size_t>> by_distance;
   for (std::size_t i = 0; i < model.size(); ++i)
     if (reference[i]) by_distance.push_back({(model[i].origin.translation - p).squaredNorm(), i});
   std::sort(by_distance.begin(), by_distance.end());
   by_distance.resize(std::min(by_distance.size(), std::size_t(std::max(1, k))));
+  std::vector<std::size_t> out;
+  for (const auto& [d, i] : by_distance) out.push_back(i);
+  return out;
+}
+
+// Those scans in one cloud whose line numbers stay distinct per scan (so each keeps its line/beam
+// organisation for normals).
+Cloud merged(const std::vector<Cloud>& model, const std::vector<std::size_t>& scans) {
   Cloud out;
-  out.mount = model[by_distance.front().second].mount;
-  out.origin = model[by_distance.front().second].origin;
+  out.mount = model[scans.front()].mount;
+  out.origin = model[scans.front()].origin;
   std::uint32_t line_offset = 0;
-  for (const auto& [d, i] : by_distance) {
+  for (const std::size_t i : scans) {
     const Cloud& c = model[i];
     std::uint32_t lines = 0;
     for (std::size_t j = 0; j < c.size(); ++j) {
@@ -58,6 +66,19 @@ double track_after_origin(const Cloud& scan) {
     last = p.translation;
   }
   return length;
+}
+
+registration::OdometryBounds plus(const registration::OdometryBounds& a,
+                                  const registration::OdometryBounds& b) {
+  return {a.horizontal_m + b.horizontal_m, a.vertical_m + b.vertical_m, a.yaw_rad + b.yaw_rad,
+          a.tilt_rad + b.tilt_rad};
+}
+
+// Per component, the smaller.
+registration::OdometryBounds least(const registration::OdometryBounds& a,
+                                   const registration::OdometryBounds& b) {
+  return {std::min(a.horizontal_m, b.horizontal_m), std::min(a.vertical_m, b.vertical_m),
+          std::min(a.yaw_rad, b.yaw_rad), std::min(a.tilt_rad, b.tilt_rad)};
 }
 
 double path_length(const std::vector<Eigen::Vector2d>& path) {
@@ -93,6 +114,22 @@ registration::OdometryBounds grown_bounds(const registration::OdometryBounds& ba
   b.yaw_rad += driven_m * per_m.yaw_rad;
   b.tilt_rad += driven_m * per_m.tilt_rad;
   return b;
+}
+
+registration::OdometryBounds plausible_bounds(
+    const registration::OdometryBounds& anchor_drift,
+    const std::vector<registration::OdometryBounds>& reference_drifts,
+    const registration::OdometryBounds& per_m, double driven_m,
+    const registration::OdometryBounds& margin) {
+  registration::OdometryBounds relative{0, 0, 0, 0};
+  const auto widest = [](double& to, double a, double b) { to = std::max(to, std::abs(a - b)); };
+  for (const registration::OdometryBounds& r : reference_drifts) {
+    widest(relative.horizontal_m, anchor_drift.horizontal_m, r.horizontal_m);
+    widest(relative.vertical_m, anchor_drift.vertical_m, r.vertical_m);
+    widest(relative.yaw_rad, anchor_drift.yaw_rad, r.yaw_rad);
+    widest(relative.tilt_rad, anchor_drift.tilt_rad, r.tilt_rad);
+  }
+  return plus(grown_bounds(relative, per_m, driven_m), margin);
 }
 
 bool allowed_by(const registration::OdometryBounds& coarse,
@@ -156,29 +193,74 @@ void Reconstruction::follow_odometry(const Cloud& scan) {
 
 Reconstruction::Registered Reconstruction::register_scan(const Cloud& scan,
                                                          const Eigen::Isometry3d& guess,
-                                                         double driven_m) {
+                                                         double driven_m,
+                                                         const registration::OdometryBounds& fit) {
   const Cloud in_guess = transformed(scan, guess * scan.origin.isometry().inverse());
-  const Cloud reference =
+  const std::vector<std::size_t> nearest =
       nearest_scans(model_, reference_, in_guess.origin.translation, config_.model_scans);
-  // Coarse to fine: thinned scans within the odometry's bounds first, then every selected
-  // point within tight bounds about the coarse result.
-  registration::PairConfig coarse = config_.registration;
-  coarse.bounds = grown_bounds(config_.registration.bounds, config_.bounds_per_m, driven_m);
-  coarse.selection.voxel_m = std::max(coarse.selection.voxel_m, config_.coarse_voxel_m);
-  coarse.model_voxel_m = std::max(coarse.model_voxel_m, 0.5 * config_.coarse_voxel_m);
-  const registration::PairResult first = registration::register_pair(reference, in_guess, coarse);
-  registration::PairConfig fine = config_.registration;
-  fine.bounds = config_.fine_bounds;
-  const Cloud in_first = transformed(in_guess, first.icp.transform);
+  const Cloud reference = merged(model_, nearest);
+  std::vector<registration::OdometryBounds> drifts;
+  for (const std::size_t i : nearest) drifts.push_back(drift_[i]);
   Registered out;
-  out.result = registration::register_pair(reference, in_first, fine);
-  out.result.icp.iterations += first.icp.iterations;
-  const auto& icp = out.result.icp;
-  // A result the odometry's bounds do not allow is a slide (along a corridor, a row of
-  // doors), however well it fits: refused like a poor fit.
-  out.within_bounds = allowed_by(coarse.bounds, fine.bounds, guess, out.result.reading_pose);
-  out.accepted = icp.correspondences >= config_.min_correspondences &&
-                 icp.rmse_m <= config_.max_rmse_m && out.within_bounds;
+  // What the odometry's error model allows, and about the guess the drift relative to the
+  // references (widened when they were fitted long before).
+  out.plausible = plausible_bounds(anchor_drift_, drifts, config_.bounds_per_m, driven_m,
+                                   config_.accept_margin);
+  const registration::OdometryBounds relative = plausible_bounds(
+      anchor_drift_, drifts, config_.bounds_per_m, 0.0, registration::OdometryBounds{0, 0, 0, 0});
+  // Coarse to fine: thinned scans within `bounds` first, then every selected point within tight
+  // bounds about the coarse result.
+  const auto two_passes = [&](const registration::OdometryBounds& bounds) {
+    registration::PairConfig coarse = config_.registration;
+    coarse.bounds = bounds;
+    coarse.selection.voxel_m = std::max(coarse.selection.voxel_m, config_.coarse_voxel_m);
+    coarse.model_voxel_m = std::max(coarse.model_voxel_m, 0.5 * config_.coarse_voxel_m);
+    const registration::PairResult first = registration::register_pair(reference, in_guess, coarse);
+    registration::PairConfig fine = config_.registration;
+    fine.bounds = config_.fine_bounds;
+    registration::PairResult r =
+        registration::register_pair(reference, transformed(in_guess, first.icp.transform), fine);
+    r.icp.iterations += first.icp.iterations;
+    return r;
+  };
+  const auto fits = [&](const registration::PairResult& r, std::size_t pairs) {
+    return r.icp.correspondences >= pairs && r.icp.rmse_m <= config_.max_rmse_m;
+  };
+  const auto plausible = [&](const registration::PairResult& r) {
+    return allowed_by(out.plausible, registration::OdometryBounds{0, 0, 0, 0}, guess,
+                      r.reading_pose);
+  };
+  // The search: the odometry's bounds about the guess, widened by the drift relative to the
+  // references.
+  const registration::OdometryBounds search =
+      plus(grown_bounds(config_.registration.bounds, config_.bounds_per_m, driven_m), relative);
+  out.result = two_passes(search);
+  out.within_bounds = plausible(out.result);
+  out.accepted = out.within_bounds && fits(out.result, config_.min_correspondences);
+  if (!out.within_bounds) {
+    // A result the odometry's error model does not allow is a slide (along a corridor, a row of
+    // doors) or a wrong minimum, however well it fits; or the chain the guess came from went
+    // wrong. The best fit the model allows stands if it is good; only if none is (the search
+    // within the bounds may leave them too) is the found one taken, on many pairs and fitting
+    // better (relocalised).
+    const registration::PairResult near = two_passes(out.plausible);
+    const bool near_within = plausible(near);
+    if (near_within && fits(near, config_.min_correspondences)) {
+      out.result = near;
+      out.within_bounds = out.accepted = true;
+    } else {
+      out.relocalised = out.accepted =
+          fits(out.result, config_.min_relocalisation_correspondences) &&
+          (!near_within || out.result.icp.rmse_m < near.icp.rmse_m) &&
+          allowed_by(search, config_.fine_bounds, guess, out.result.reading_pose);
+    }
+  }
+  out.drift = anchor_drift_;
+  if (out.accepted) {
+    registration::OdometryBounds references = drifts.front();
+    for (const auto& d : drifts) references = least(references, d);
+    out.drift = plus(references, fit);
+  }
   return out;
 }
 
@@ -194,14 +276,18 @@ Localisation Reconstruction::localise(const Cloud& raw) {
   const bool any = mask_dynamic(raw, config_.mask, grid, masked).masked > 0;
   // Driven to its origin: the path so far less the part of its track after the origin.
   const double after = track_after_origin(raw);
-  const Registered r =
-      register_scan(any ? without_masked(raw, masked) : raw, out.pose, odometry_path_m_ - after);
+  const Registered r = register_scan(any ? without_masked(raw, masked) : raw, out.pose,
+                                     odometry_path_m_ - after, config_.drive_fit_bounds);
   out.tried = true;
   out.registration = r.result;
   out.within_bounds = r.within_bounds;
   out.registered = r.accepted;
+  out.relocalised = r.relocalised;
+  out.drift = r.drift;
+  out.plausible = r.plausible;
   if (out.registered) {
     out.pose = r.result.reading_pose;
+    anchor_drift_ = r.drift;
     anchor_pose_ = out.pose;
     anchor_odometry_ = odom;
     odometry_path_m_ = after;  // since the anchor, its origin
@@ -234,10 +320,13 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
     // way was accepted: its odometry path since is the whole of it).
     const double planned = anchored_while_driving_ ? 0.0 : unregistered_m_ + path_length(driving_);
     const double driven = std::max(odometry_path_m_, planned);
-    const Registered r = register_scan(scan, pose, driven);
+    const Registered r = register_scan(scan, pose, driven, config_.stop_fit_bounds);
     step.registration = r.result;
     step.within_bounds = r.within_bounds;
     step.registered = r.accepted;
+    step.relocalised = r.relocalised;
+    step.plausible = r.plausible;
+    anchor_drift_ = r.drift;  // unchanged when refused
     if (r.accepted) pose = r.result.reading_pose;
     unregistered_m_ = step.registered ? 0.0 : driven;
   }
@@ -247,8 +336,10 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   if (model_.empty() || step.registered || !config_.register_scans) odometry_path_m_ = 0.0;
   anchored_while_driving_ = false;
   step.pose = pose;
+  step.drift = anchor_drift_;
   model_.push_back(transformed(scan, pose * odom.inverse()));
   poses_.push_back(pose);
+  drift_.push_back(anchor_drift_);
   reference_.push_back(model_.size() == 1 || step.registered || !config_.register_scans);
 
   // §4.1: the hexahedral map about the scanner, merged into the mobility grid.

@@ -1,8 +1,9 @@
 // The reconstruction loop's registration bounds (core/reconstruct/reconstruction.hpp): they grow
-// with the path driven, and a registered pose further from the odometry's guess than they allow
-// is refused; a refused scan is no reference for the next; a long path is driven a leg at a time;
-// a scan made on the way, once registered, is where the next guess chains from.
-// The loop itself runs on the simulated robot: tests/unit/sim/reconstruct_run_test.cpp.
+// with the path driven and the drift between the anchor and the references, and a registered pose
+// further from the odometry's guess than they allow is refused; a refused scan is no reference for
+// the next; a long path is driven a leg at a time; a scan made on the way, once registered, is
+// where the next guess chains from. The loop itself runs on the simulated robot:
+// tests/unit/sim/reconstruct_run_test.cpp.
 #include "yawscan/core/reconstruct/reconstruction.hpp"
 
 #include <gtest/gtest.h>
@@ -96,10 +97,10 @@ TEST(Reconstruction, ARefusedScanIsNoReference) {
   config.grid_max = {12, 10};
   Reconstruction loop(config);
   // Scan 0 stands where the odometry says; scan 1's ranges are 12 cm noisy (an RMS above the
-  // 2.5 cm the loop accepts), so it is refused and keeps its odometry's pose, 27 cm and 4 deg off;
-  // scan 2, 0.5 m further, has the odometry's motion since scan 1 right, so its guess carries
+  // 2.5 cm the loop accepts), so it is refused and keeps its odometry's pose, 8.5 cm and 1.2 deg
+  // off; scan 2, 0.5 m further, has the odometry's motion since scan 1 right, so its guess carries
   // scan 1's error. Fitted to scan 1 as well, it would take some of that error on.
-  const Eigen::Isometry3d error1 = planar(0.25, -0.1, 4.0 * kDeg) * planar(0, 0, 0).inverse();
+  const Eigen::Isometry3d error1 = planar(0.08, -0.03, 1.2 * kDeg) * planar(0, 0, 0).inverse();
   ASSERT_FALSE(
       loop.add_scan(odometry_scan(3.0, 4.0, 0.2, Eigen::Isometry3d::Identity(), 0.01, 1)).done);
   const ReconstructionStep s1 = loop.add_scan(odometry_scan(4.0, 4.2, 0.3, error1, 0.12, 2));
@@ -108,6 +109,10 @@ TEST(Reconstruction, ARefusedScanIsNoReference) {
   const ReconstructionStep s2 = loop.add_scan(odometry_scan(4.5, 4.2, 0.3, error1, 0.01, 3));
   EXPECT_TRUE(s2.registered);
   EXPECT_EQ(loop.references(), (std::vector<bool>{true, false, true}));
+  // A refused scan's drift is its anchor's (scan 0's, none); scan 2's its fit's.
+  EXPECT_DOUBLE_EQ(s1.drift.horizontal_m, 0.0);
+  EXPECT_DOUBLE_EQ(s2.drift.horizontal_m, config.stop_fit_bounds.horizontal_m);
+  EXPECT_DOUBLE_EQ(s2.drift.yaw_rad, config.stop_fit_bounds.yaw_rad);
   // Registered against scan 0 alone, scan 2 lands at its true pose, not at scan 1's error.
   const Eigen::Isometry3d truth2 = planar(4.5, 4.2, 0.3);
   const Eigen::Isometry3d err = truth2.inverse() * s2.pose;
@@ -131,9 +136,10 @@ TEST(Reconstruction, AScanOnTheWayAnchorsTheNextGuess) {
   const Eigen::Isometry3d none = Eigen::Isometry3d::Identity();
   EXPECT_FALSE(loop.localise(drifted_scan(3.0, 4.0, 0.2, none, 1)).tried);  // nothing to fit to
   ASSERT_FALSE(loop.add_scan(drifted_scan(3.0, 4.0, 0.2, none, 2)).done);
-  // The odometry's frame drifts 0.25 m and 3 deg from the world's on the way (planar() is 0.3 m
-  // up: its inverse takes that out again).
-  const Eigen::Isometry3d drift = planar(0.25, -0.1, 3 * kDeg) * planar(0, 0, 0).inverse();
+  // The odometry's frame drifts 0.1 m and 1.5 deg from the world's on the way (about the world's
+  // origin: at the scan on the way 2.5 m on, 0.1 m off; planar() is 0.3 m up: its inverse takes
+  // that out again), within what its error model allows over 2.5 m.
+  const Eigen::Isometry3d drift = planar(0.1, -0.05, 1.5 * kDeg) * planar(0, 0, 0).inverse();
   // 0.5 m on: below localise_every_m (2 m), only the odometry's path grows.
   const Localisation near = loop.localise(drifted_scan(3.5, 4.0, 0.2, drift, 3));
   EXPECT_FALSE(near.tried);
@@ -147,6 +153,7 @@ TEST(Reconstruction, AScanOnTheWayAnchorsTheNextGuess) {
   EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle(), 0.2 * kDeg);
   // Not kept: the model holds the stop's scans alone.
   EXPECT_EQ(loop.model().size(), 1u);
+  EXPECT_DOUBLE_EQ(far.drift.horizontal_m, config.drive_fit_bounds.horizontal_m);
   // The next is counted from it: 0.3 m on, it is not tried.
   EXPECT_FALSE(loop.localise(drifted_scan(5.8, 4.2, 0.3, drift, 6)).tried);
   // The next stop, the odometry drifted as much: its guess chains from the scan on the way.
@@ -155,6 +162,77 @@ TEST(Reconstruction, AScanOnTheWayAnchorsTheNextGuess) {
   EXPECT_LT(guess_err.translation().head<2>().norm(), 0.03);
   EXPECT_LT(Eigen::AngleAxisd(guess_err.linear()).angle(), 0.3 * kDeg);
   EXPECT_TRUE(s1.registered);
+  // Judged from an anchor as far off as a fit on the way may be: the plausible bounds hold its
+  // drift relative to scan 0's.
+  EXPECT_GE(s1.plausible.horizontal_m,
+            config.drive_fit_bounds.horizontal_m + config.accept_margin.horizontal_m);
+  EXPECT_DOUBLE_EQ(s1.drift.horizontal_m, config.stop_fit_bounds.horizontal_m);
+}
+
+TEST(ReconstructionBounds, PlausibleOnesHoldTheAnchorsDriftRelativeToTheReferences) {
+  const registration::OdometryBounds none{0, 0, 0, 0};
+  const registration::OdometryBounds per_m{0.05, 0.0, 1 * kDeg, 0.0};
+  const registration::OdometryBounds margin{0.05, 0.02, 0.5 * kDeg, 0.5 * kDeg};
+  // From the first scan, nothing but the odometry since and the margin.
+  const registration::OdometryBounds first = plausible_bounds(none, {none}, per_m, 2.0, margin);
+  EXPECT_DOUBLE_EQ(first.horizontal_m, 0.15);
+  EXPECT_DOUBLE_EQ(first.vertical_m, 0.02);
+  EXPECT_NEAR(first.yaw_rad, 2.5 * kDeg, 1e-12);
+  EXPECT_NEAR(first.tilt_rad, 0.5 * kDeg, 1e-12);
+  // An anchor 12 fits down a chain, back among the first scans: the widest difference counts.
+  const registration::OdometryBounds chain{0.36, 0.12, 3.6 * kDeg, 2.4 * kDeg};
+  const registration::OdometryBounds near{0.33, 0.11, 3.3 * kDeg, 2.2 * kDeg};
+  const registration::OdometryBounds back = plausible_bounds(chain, {near, none}, per_m, 0.0, none);
+  EXPECT_DOUBLE_EQ(back.horizontal_m, 0.36);
+  EXPECT_NEAR(back.yaw_rad, 3.6 * kDeg, 1e-12);
+  // Among the chain's own scans, the difference alone.
+  const registration::OdometryBounds along = plausible_bounds(chain, {near}, per_m, 0.0, none);
+  EXPECT_NEAR(along.horizontal_m, 0.03, 1e-12);
+  EXPECT_NEAR(along.tilt_rad, 0.2 * kDeg, 1e-12);
+}
+
+// A fit that moved the guess further than the odometry's error model allows for the path since
+// the anchor is not taken on a few pairs, however well it fits and although the search reached
+// it; on many, when nothing within the model's bounds fits as well, it is (relocalised). The
+// same error after a longer path is within them.
+TEST(Reconstruction, AFitTheOdometryCannotExplainNeedsManyPairs) {
+  ReconstructionConfig config;
+  config.grid_min = {-2, -2};
+  config.grid_max = {12, 10};
+  config.max_leg_m = 1.0;  // the path planned is no longer than the one the scans were taken on
+  const Eigen::Isometry3d none = Eigen::Isometry3d::Identity();
+  const auto second = [&](const ReconstructionConfig& c, double x, const Eigen::Isometry3d& error) {
+    Reconstruction loop(c);
+    EXPECT_FALSE(loop.add_scan(odometry_scan(3.0, 4.0, 0.2, none, 0.01, 1)).done);
+    return loop.add_scan(odometry_scan(x, 4.0, 0.2, error, 0.01, 2));
+  };
+  ReconstructionConfig strict = config;
+  strict.min_relocalisation_correspondences = 1'000'000'000;
+  const Eigen::Isometry3d sideways = planar(0.15, 0.05, 0.0) * planar(0, 0, 0).inverse();
+  // 1 m on (1.14 m by the odometry): 15.8 cm off, 10.7 cm plausible (5 cm/m and the 5 cm margin).
+  const ReconstructionStep refused = second(strict, 4.0, sideways);
+  EXPECT_FALSE(refused.registered);
+  EXPECT_FALSE(refused.within_bounds);
+  EXPECT_FALSE(refused.relocalised);
+  EXPECT_LT(refused.plausible.horizontal_m, 0.12);
+  EXPECT_EQ(refused.pose.translation(), refused.guess.translation());
+  const ReconstructionStep relocalised = second(config, 4.0, sideways);
+  EXPECT_TRUE(relocalised.registered);
+  EXPECT_TRUE(relocalised.relocalised);
+  EXPECT_FALSE(relocalised.within_bounds);
+  EXPECT_GE(relocalised.registration.icp.correspondences,
+            config.min_relocalisation_correspondences);
+  const Eigen::Isometry3d err = planar(4.0, 4.0, 0.2).inverse() * relocalised.pose;
+  EXPECT_LT(err.translation().head<2>().norm(), 0.02);  // at the truth
+  // 2.5 m on (2.64 m): 18.2 cm plausible.
+  const ReconstructionStep far = second(strict, 5.5, sideways);
+  EXPECT_TRUE(far.registered);
+  EXPECT_TRUE(far.within_bounds);
+  // 1 m on, turned 2.5 deg: 1.5 deg plausible.
+  const Eigen::Isometry3d turn = planar(0, 0, 2.5 * kDeg) * planar(0, 0, 0).inverse();
+  const ReconstructionStep turned = second(strict, 4.0, turn);
+  EXPECT_FALSE(turned.registered);
+  EXPECT_FALSE(turned.within_bounds);
 }
 
 }  // namespace

@@ -47,6 +47,11 @@ nlohmann::json pose_json(const Eigen::Isometry3d& t) {
   return {p.x(), p.y(), p.z(), yaw_of(t)};
 }
 
+// Horizontal and vertical (m), heading and tilt (rad).
+nlohmann::json bounds_json(const core::registration::OdometryBounds& b) {
+  return {b.horizontal_m, b.vertical_m, b.yaw_rad, b.tilt_rad};
+}
+
 }  // namespace
 
 Picture grid_picture(const core::reconstruct::Reconstruction& loop, const ReconstructRun& run,
@@ -205,6 +210,9 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
                            {"converged", s.registration.icp.converged},
                            {"accepted", s.registered},
                            {"within_bounds", s.within_bounds},
+                           {"relocalised", s.relocalised},
+                           {"plausible", bounds_json(s.plausible)},
+                           {"drift", bounds_json(s.drift)},
                            {"found", pose_json(s.registration.reading_pose)},
                            {"correspondences", s.registration.icp.correspondences}};
     if (!s.done) {
@@ -228,6 +236,9 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
                              {"found", pose_json(l.registration.reading_pose)},
                              {"accepted", l.registered},
                              {"within_bounds", l.within_bounds},
+                             {"relocalised", l.relocalised},
+                             {"plausible", bounds_json(l.plausible)},
+                             {"drift", bounds_json(l.drift)},
                              {"rmse_m", l.registration.icp.rmse_m},
                              {"iterations", l.registration.icp.iterations},
                              {"correspondences", l.registration.icp.correspondences}});

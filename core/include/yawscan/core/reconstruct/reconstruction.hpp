@@ -56,7 +56,7 @@ struct ReconstructionConfig {
   DynamicMaskConfig mask;
   registration::PairConfig registration = loop_registration();
   // A registration is refused (the odometry's guess stands) with fewer pairs or a larger RMS,
-  // or when it moved the guess further than the odometry's bounds (grown_bounds()) allow. The
+  // or when it moved the guess further than the odometry's error model allows (below). The
   // office's good fits have an RMS of 1.0-1.8 cm, its slides and aliases up to 4-5 cm; a good
   // stop's fit has 10-140k pairs, a good one on the way 5-40k, and fits on 447-2,244 pairs (a
   // scan that saw little of the model near it) were accepted 0.2-0.5 m off.
@@ -71,12 +71,26 @@ struct ReconstructionConfig {
   PathConfig path;
   FrontierConfig frontier;
   Eigen::Vector2d grid_min{-25, -25}, grid_max{25, 25};  // the mobility grid's extent (world)
-  // The odometry's error bounds for the modified ICP grow with the path driven since the last
-  // accepted scan (a refused scan's legs add up): registration.bounds + this per metre (horizontal,
-  // vertical, yaw, tilt; grown_bounds()).
+  // The odometry's error grows with the path driven since the anchor (a refused scan's legs add
+  // up) by this per metre (horizontal, vertical, yaw, tilt; grown_bounds()); the wide search's
+  // bounds are registration.bounds plus that.
   registration::OdometryBounds bounds_per_m{0.05, 0.0, 0.0175, 0.0};
   double coarse_voxel_m = 0.25;  // the coarse pass's reading thinning (its model: half this)
   registration::OdometryBounds fine_bounds{0.05, 0.02, 0.0175, 0.0087};  // the fine pass's
+  // A scan is registered first within what the odometry's error model allows, and accepted
+  // within it (plausible_bounds()): the drift of the pose the guess chains from relative to the
+  // scans it is fitted to, plus bounds_per_m per metre since, plus this margin. A pose's drift
+  // is its references' least plus its own fit's error: a stop's (mm in the office when right; a
+  // wrong minimum 3 deg off on 4,453 pairs after a 1.5 m leg was accepted under the wide bounds
+  // alone, and every later scan chained on it) or a scan's made on the way (3-13 cm off from the
+  // motion within it). Returned to scans fitted long before, the drift since then widens them.
+  registration::OdometryBounds stop_fit_bounds{0.03, 0.01, 0.0052, 0.0035};   // 3 cm, 0.3 deg
+  registration::OdometryBounds drive_fit_bounds{0.10, 0.02, 0.0105, 0.0052};  // 10 cm, 0.6 deg
+  registration::OdometryBounds accept_margin{0.05, 0.02, 0.0087, 0.0087};     // 5 cm, 0.5 deg
+  // If nothing within fits, the wide search's result is taken within them, or outside them
+  // (relocalised: the chain had gone wrong, or the robot is back among scans fitted long
+  // before) when it fits better on at least this many pairs.
+  std::size_t min_relocalisation_correspondences = 10000;
   int model_scans = 3;      // a scan registers against the nearest this many accepted ones
   int max_scans = 60;       // a safety stop (the loop stops by itself before)
   int max_rejections = 20;  // unreachable targets tried per step before stopping
@@ -107,9 +121,17 @@ struct ReconstructionStep {
   Eigen::Isometry3d guess;                // the odometry's, chained from the last registration
   registration::PairResult registration;  // empty for the first scan
   bool registered = false;  // false: first scan, or refused (the odometry's pose kept)
+  // How far `pose` may have drifted from the first scan's frame (a reference's: the first and the
+  // registered ones; a refused scan's is its anchor's, which the odometry's error since adds to).
+  registration::OdometryBounds drift{0, 0, 0, 0};
+  // The bounds the registration was accepted within (plausible_bounds()), or refused outside.
+  registration::OdometryBounds plausible{0, 0, 0, 0};
   // The registration's result (kept or refused) lies within the odometry's bounds (allowed_by());
   // false for the first scan and without registration.
   bool within_bounds = false;
+  // Accepted outside them: nothing within fitted (ReconstructionConfig::
+  // min_relocalisation_correspondences).
+  bool relocalised = false;
   std::size_t masked = 0;             // points removed as movers
   Plan plan;                          // the chosen position (plan.decision: how)
   std::vector<Eigen::Vector2d> path;  // to it, from the registered position
@@ -125,6 +147,8 @@ struct Localisation {
   bool tried = false;                     // false: too close to the last accepted registration
   bool registered = false;                // accepted: the next guesses chain from `pose`
   bool within_bounds = false;
+  bool relocalised = false;
+  registration::OdometryBounds drift{0, 0, 0, 0}, plausible{0, 0, 0, 0};  // as ReconstructionStep's
 };
 
 class Reconstruction {
@@ -158,12 +182,17 @@ class Reconstruction {
   std::vector<Cloud> model_;
   std::vector<Eigen::Isometry3d> poses_;
   // A registration's result: the reading's pose found, whether it is accepted, and within bounds.
+  // If accepted, its drift (its references' least plus `fit`), and the bounds it was judged by.
   struct Registered {
     registration::PairResult result;
-    bool accepted = false, within_bounds = false;
+    bool accepted = false, within_bounds = false, relocalised = false;
+    registration::OdometryBounds drift{0, 0, 0, 0}, plausible{0, 0, 0, 0};
   };
-  // `scan` (odometry frame) registered from `guess` after `driven_m` metres since the anchor.
-  Registered register_scan(const Cloud& scan, const Eigen::Isometry3d& guess, double driven_m);
+  // `scan` (odometry frame) registered from `guess` after `driven_m` metres since the anchor;
+  // `fit`: how far off its kind of fit may be (ReconstructionConfig::stop_fit_bounds,
+  // drive_fit_bounds).
+  Registered register_scan(const Cloud& scan, const Eigen::Isometry3d& guess, double driven_m,
+                           const registration::OdometryBounds& fit);
   // The odometry's polyline through `scan`'s track (its origin without one), extending
   // odometry_path_m_.
   void follow_odometry(const Cloud& scan);
@@ -173,6 +202,8 @@ class Reconstruction {
   }
 
   std::vector<bool> reference_;  // the first scan and the registered ones: registered against
+  std::vector<registration::OdometryBounds> drift_;        // per scan (ReconstructionStep::drift)
+  registration::OdometryBounds anchor_drift_{0, 0, 0, 0};  // the anchor's
   double unregistered_m_ = 0.0;  // driven between the last registered scan and the previous one
   // The last accepted registration (a stop's scan or one made while driving) and its odometry.
   Eigen::Isometry3d anchor_pose_ = Eigen::Isometry3d::Identity();
@@ -189,6 +220,15 @@ class Reconstruction {
 registration::OdometryBounds grown_bounds(const registration::OdometryBounds& base,
                                           const registration::OdometryBounds& per_m,
                                           double driven_m);
+
+// The bounds within which a registration is accepted: the anchor's drift relative to the
+// references' (per component, the largest difference: returned to scans fitted long before, the
+// drift since), grown by `per_m` over the `driven_m` metres since the anchor, plus `margin`.
+registration::OdometryBounds plausible_bounds(
+    const registration::OdometryBounds& anchor_drift,
+    const std::vector<registration::OdometryBounds>& reference_drifts,
+    const registration::OdometryBounds& per_m, double driven_m,
+    const registration::OdometryBounds& margin);
 
 // Whether a registration that moved the odometry's `guess` to `found` stays within what the coarse
 // pass's bounds and the fine pass's allow together: horizontally, vertically, in heading and in
