@@ -211,10 +211,10 @@ TEST(Icp, TheOdometryGatesShutOutAPersonTheModelDoesNotHave) {
   EXPECT_LE(r.correspondences, base.correspondences + 100u);
 }
 
-// The slab scene below, sampled every 4 cm: a face of the slab at face_x, the wall running north
-// of it and the floor west or east of it; `noise_m` of Gaussian noise on every coordinate. With
-// `scanned`, organised as a scan (each surface its own lines, the samples its beams) and with a
-// recess in the north wall whose west-facing end at x = 3 both scanners see.
+// The slab scene below, sampled every 4 cm: a face of the slab at face_x, the wall running
+// north of it and the floor west or east of it; `noise_m` of Gaussian noise on every coordinate.
+// With `scanned`, organised as a scan (each surface its own lines, the samples its beams) and with
+// a recess in the north wall whose west-facing end at x = 3 both scanners see.
 Cloud slab_scene(double face_x, bool west, double noise_m = 0.0, std::uint32_t seed = 1,
                  bool scanned = false) {
   std::mt19937 rng(seed);
@@ -282,10 +282,11 @@ TEST(Icp, TheSameSideGateKeepsAWallsTwoFacesApart) {
 }
 
 // The same wall scanned, with 1 cm of noise on every point, sampled every 4 cm: a 5 x 5 window of
-// lines and beams spans a few centimetres, as little along the surface as the noise is across it
-// (as at 0.5 deg 2-3 m from the scanner). Refused as not thin by the ratio alone, the faces had
-// no normals, passed the same-side gate unchecked and pulled the fit through; as thin as the
-// noise and clearly wider than thick, they have them.
+// lines and beams is 5.7 cm RMS along the surface against the noise's 1 cm across it
+// (lambda_min / lambda_mid about 0.03, as at 0.5 deg some 3-4 m from the scanner; nearer, where
+// the office's doorway scans were, the ratio is larger still). The ratio alone (0.02) refuses
+// most windows: the faces had no normals, passed the same-side gate unchecked and pulled the fit
+// through. As thin as the noise and clearly wider than thick, they have them.
 TEST(Icp, NoisyPlanesHaveNormalsForTheSameSideGate) {
   const Cloud model = slab_scene(0.0, true, 0.01, 1, true),
               reading = slab_scene(0.12, false, 0.01, 2, true);

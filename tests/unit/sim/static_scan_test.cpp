@@ -208,7 +208,7 @@ TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
     return (b.inverse() * run.result.reading_pose).translation().norm();
   };
   EXPECT_GT(error_m(runs[0]), 0.05);
-  EXPECT_LT(error_m(runs[2]), 0.01);
+  for (int i = 2; i < 6; ++i) EXPECT_LT(error_m(runs[i]), 0.01) << runs[i].name;
   const Run& loop = runs[5];
   EXPECT_TRUE(loop.result.icp.converged);
   EXPECT_LT(error_m(loop), 0.01);

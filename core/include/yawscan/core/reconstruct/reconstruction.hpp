@@ -77,8 +77,8 @@ struct ReconstructionConfig {
   registration::OdometryBounds bounds_per_m{0.05, 0.0, 0.0175, 0.0};
   double coarse_voxel_m = 0.25;  // the coarse pass's reading thinning (its model: half this)
   registration::OdometryBounds fine_bounds{0.05, 0.02, 0.0175, 0.0087};  // the fine pass's
-  // A scan is registered first within what the odometry's error model allows, and accepted
-  // within it (plausible_bounds()): the drift of the pose the guess chains from relative to the
+  // A registration is accepted within what the odometry's error model allows
+  // (plausible_bounds()): the drift of the pose the guess chains from relative to the
   // scans it is fitted to, plus bounds_per_m per metre since, plus this margin. A pose's drift
   // is its references' least plus its own fit's error: a stop's (mm in the office when right; a
   // wrong minimum 3 deg off on 4,453 pairs after a 1.5 m leg was accepted under the wide bounds
@@ -126,8 +126,8 @@ struct ReconstructionStep {
   registration::OdometryBounds drift{0, 0, 0, 0};
   // The bounds the registration was accepted within (plausible_bounds()), or refused outside.
   registration::OdometryBounds plausible{0, 0, 0, 0};
-  // The registration's result (kept or refused) lies within the odometry's bounds (allowed_by());
-  // false for the first scan and without registration.
+  // The registration's result (kept or refused) lies within `plausible`; false for the first
+  // scan and without registration.
   bool within_bounds = false;
   // Accepted outside them: nothing within fitted (ReconstructionConfig::
   // min_relocalisation_correspondences).
