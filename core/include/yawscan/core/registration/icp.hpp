@@ -69,15 +69,17 @@ struct IcpConfig {
   // tangent plane (the PCA normal of its neighbours — in line and beam for an organised scan,
   // else its `normal_neighbours` nearest points — where they are thin
   // across compared with their narrower extent along the surface: lambda_min <=
-  // max_thickness_ratio x lambda_mid, or their RMS distance from the plane within plane_noise_m
-  // and lambda_min <= noisy_thickness_ratio x lambda_mid) takes the reading point's foot
+  // max_thickness_ratio x lambda_mid, or — an organised scan's window — their RMS distance from
+  // the plane within plane_noise_m and lambda_min <= noisy_thickness_ratio x lambda_mid) takes
+  // the reading point's foot
   // on it as the correspondence; elsewhere (edges, clutter) the sample itself. Removes the pull of
   // the samples' spacing along surfaces (for either update, IcpUpdate). kPlain never
   // projects (the point-to-point baseline). The noise's test: within 2-3 m of the scanner a
   // 5 x 5 window at 0.5 deg spans a few centimetres, and 1 cm of range noise made the ratio
   // refuse 83-100 % of a wall's points there; without normals the same-side gate passed them,
   // and a doorway's scan paired the room face of a 12 cm wall with the corridor face, turning
-  // the fit 2 deg (docs/registration.md "The gates").
+  // the fit 2 deg (docs/registration.md "Closest point on the surface"). Unorganised models
+  // (files) keep the ratio alone: with the noise's test a 3DTK outdoor pair registered 2.7 deg off.
   bool project_to_surface = true;
   IcpUpdate update = IcpUpdate::kSvd;
   int normal_neighbours = 8;
