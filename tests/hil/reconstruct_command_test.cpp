@@ -45,6 +45,13 @@ TEST(ReconstructCommand, ReconstructsTheBoxRoomByItselfAndScoresIt) {
   EXPECT_LE(j["max_yaw_error_deg"].get<double>(), 0.2) << r.output;
   EXPECT_GT(j["visible_area_m2"].get<double>(), 40.0);  // the room's floor, walls and ceiling
   EXPECT_LT(j["visible_area_m2"].get<double>(), j["surface_area_m2"].get<double>());
+  double kinds_m2 = 0.0;
+  for (const char* kind : {"floor", "ceiling", "walls_and_objects"}) {
+    EXPECT_GT(j["by_kind"][kind]["visible_area_m2"].get<double>(), 5.0) << kind;
+    EXPECT_GE(j["by_kind"][kind]["covered"].get<double>(), 0.9) << kind;
+    kinds_m2 += j["by_kind"][kind]["visible_area_m2"].get<double>();
+  }
+  EXPECT_NEAR(kinds_m2, j["visible_area_m2"].get<double>(), 1e-6);
   ASSERT_EQ(j["per_scan"].size(), std::size_t(j["scans"].get<int>()));
   EXPECT_NEAR(j["per_scan"].back()["covered_after"].get<double>(), j["covered"].get<double>(),
               1e-9);

@@ -102,6 +102,14 @@ int score(const Options& o) {
         j["path_before_m"] = path_after[std::size_t(p.scan)];
       per.push_back(std::move(j));
     }
+    nlohmann::json kinds = nlohmann::json::object();
+    for (std::size_t k = 0; k < e.by_kind.size(); ++k) {
+      const eval::SurfaceCoverage& c = e.by_kind[k];
+      kinds[eval::to_string(eval::SurfaceKind(k))] = {
+          {"visible_area_m2", c.visible_m2},
+          {"covered", c.visible_m2 > 0.0 ? c.covered_m2 / c.visible_m2 : 0.0},
+          {"two_directions", c.visible_m2 > 0.0 ? c.two_directions_m2 / c.visible_m2 : 0.0}};
+    }
     const nlohmann::json j = {{"scans", e.scans},
                               {"path_m", path_m},
                               {"stopped_by_itself", run.value("stopped_by_itself", false)},
@@ -110,6 +118,7 @@ int score(const Options& o) {
                               {"visible_area_m2", e.visible_area_m2},
                               {"surface_area_m2", e.surface_area_m2},
                               {"viewpoints", e.viewpoints},
+                              {"by_kind", kinds},
                               {"mean_error_m", e.mean_translation_m},
                               {"max_error_m", e.max_translation_m},
                               {"max_yaw_error_deg", e.max_yaw_deg},
@@ -123,6 +132,13 @@ int score(const Options& o) {
               e.surface_area_m2, e.viewpoints);
   std::printf("covered within %.0f mm: %.1f %%, from two directions: %.1f %%\n",
               o.config.within_m * 1000.0, 100.0 * e.covered, 100.0 * e.two_directions);
+  for (std::size_t k = 0; k < e.by_kind.size(); ++k) {
+    const eval::SurfaceCoverage& c = e.by_kind[k];
+    if (c.visible_m2 <= 0.0) continue;
+    std::printf("  %s: %.1f m2 visible, %.1f %% covered, %.1f %% from two directions\n",
+                eval::to_string(eval::SurfaceKind(k)), c.visible_m2,
+                100.0 * c.covered_m2 / c.visible_m2, 100.0 * c.two_directions_m2 / c.visible_m2);
+  }
   if (o.reach > 0.0) {
     std::size_t k = 0;
     while (k < e.covered_after.size() && e.covered_after[k] < o.reach) ++k;
@@ -157,6 +173,10 @@ void add_eval_reconstruct_command(CLI::App& eval, Action& action) {
       ->capture_default_str();
   r->add_option("--min-direction", opts.config.min_direction_deg,
                 "degrees between two views to count as two directions")
+      ->capture_default_str();
+  r->add_option("--min-incidence", opts.config.min_incidence_deg,
+                "degrees between a line of sight and the surface it sees, at least (0: edge-on "
+                "counts)")
       ->capture_default_str();
   r->add_option("--reach", opts.reach,
                 "a fraction (0..1): print the scans and path it took to cover that much")

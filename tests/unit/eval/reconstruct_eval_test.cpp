@@ -2,7 +2,8 @@
 // of triangles: lines of sight blocked by a triangle and not by one beside them; a model that
 // samples every surface densely covers the visible area (the outside faces of the room are not
 // visible), half of it half; two scans from places far apart cover it from two directions, one
-// scan from one; the pose errors are the registered poses' distances from the true ones.
+// scan from one; a surface seen only edge-on is not visible; the area splits by kind of surface;
+// the pose errors are the registered poses' distances from the true ones.
 #include "yawscan/eval/reconstruct_eval.hpp"
 
 #include <gtest/gtest.h>
@@ -104,6 +105,34 @@ TEST(ReconstructEval, HalfAModelHalfCoversAndTwoPlacesGiveTwoDirections) {
   EXPECT_GT(e.two_directions, 0.8);
   ASSERT_EQ(e.covered_after.size(), 2u);
   EXPECT_GT(e.covered_after[0], 0.99);  // the first scan's points already cover it all
+}
+
+// A table's top at the scanner's height is seen edge-on from every viewpoint: not visible (it
+// was, with the line of sight alone); the room's area splits into floor, ceiling and the rest.
+TEST(ReconstructEval, ASurfaceSeenOnlyEdgeOnIsNotVisibleAndKindsSplitTheArea) {
+  TruthMesh m = room();
+  const double top = 0.75;  // ReconstructEvalConfig::scanner_height_m above the floor
+  quad(m.triangles, {1.0, 2.0, top}, {2.0, 2.0, top}, {2.0, 2.5, top}, {1.0, 2.5, top});
+  const std::vector<core::Cloud> model{dense_model(10.0)};
+  ReconstructEvalConfig c = coarse();
+  const ReconstructEval e = evaluate_reconstruction(m, {at(3, 1)}, {at(3, 1)}, model, c);
+  c.min_incidence_deg = 0.0;
+  const ReconstructEval edge_on = evaluate_reconstruction(m, {at(3, 1)}, {at(3, 1)}, model, c);
+  EXPECT_NEAR(edge_on.visible_area_m2 - e.visible_area_m2, 0.5, 0.01);
+  EXPECT_GT(e.covered, 0.99);
+  EXPECT_LT(edge_on.covered, e.covered);
+  const auto& floor = e.by_kind[std::size_t(SurfaceKind::kFloor)];
+  const auto& ceiling = e.by_kind[std::size_t(SurfaceKind::kCeiling)];
+  const auto& rest = e.by_kind[std::size_t(SurfaceKind::kWallsAndObjects)];
+  EXPECT_NEAR(floor.visible_m2, 12.0, 0.3);
+  EXPECT_NEAR(ceiling.visible_m2, 12.0, 0.3);
+  EXPECT_NEAR(rest.visible_m2, 2 * (10.0 + 7.5), 0.5);
+  EXPECT_NEAR(floor.visible_m2 + ceiling.visible_m2 + rest.visible_m2, e.visible_area_m2, 1e-9);
+  EXPECT_NEAR(
+      edge_on.by_kind[std::size_t(SurfaceKind::kWallsAndObjects)].visible_m2 - rest.visible_m2, 0.5,
+      0.01);  // the table's top is an object
+  EXPECT_NEAR(floor.covered_m2 + ceiling.covered_m2 + rest.covered_m2,
+              e.covered * e.visible_area_m2, 1e-9);
 }
 
 TEST(ReconstructEval, PoseErrorsAreTheRegisteredPosesDistances) {

@@ -133,6 +133,35 @@ TEST(Mesh, NonConvexFloorIsTriangulatedToItsArea) {
   EXPECT_NEAR(area, 2.0 * 4.0 + 3.0 * 2.0, 1e-9);
 }
 
+// The ceiling is a roof over the building: a beam out of a window rises into the sky.
+TEST(Mesh, TheCeilingEndsAtTheBuildingAndAWindowLooksIntoTheSky) {
+  World w = empty_world();
+  // A 4 m room's west wall, 0.2 m thick, with a window from 0.9 to 2.2 m.
+  w.walls.push_back(Wall{{{0, 0}, {0, 4}}, 2.8, 0.2, 0.0, 0, {Opening{1.5, 1.0, 0.9, 2.2}}});
+  w.walls.push_back(Wall{{{4, 0}, {4, 4}}, 2.8, 0.2, 0.0, 0, {}});
+  w.ceiling_z_m = 2.8;
+  const Bounds2d roof = world_bounds(w, 0.0), ground = world_bounds(w);
+  double ceiling = 0.0;
+  for (const Triangle& t : tessellate(w)) {
+    if (object_kind(t.object) != ObjectKind::kCeiling) continue;
+    ceiling += 0.5 * (t.b - t.a).cross(t.c - t.a).norm();
+    for (const Vector3d& v : {t.a, t.b, t.c}) {
+      EXPECT_GE(v.x(), roof.min.x() - 1e-12);
+      EXPECT_LE(v.x(), roof.max.x() + 1e-12);
+    }
+  }
+  EXPECT_NEAR(ceiling, (roof.max - roof.min).prod(), 1e-9);
+  EXPECT_LT(ceiling, (ground.max - ground.min).prod());
+  const RayCaster caster(w);
+  // From the room's middle at 0.75 m, up and out through the window: nothing.
+  const Vector3d eye(2.0, 2.0, 0.75), sill_top(0.0, 2.0, 2.0);
+  EXPECT_FALSE(caster.cast(eye, (sill_top - eye).normalized(), 30.0, 0.0).has_value());
+  // Up inside the room: the ceiling.
+  const auto up = caster.cast(eye, Vector3d(0.3, 0.0, 1.0).normalized(), 30.0, 0.0);
+  ASSERT_TRUE(up.has_value());
+  EXPECT_EQ(object_kind(up->object), ObjectKind::kCeiling);
+}
+
 TEST(Mesh, ExportAddsCylindersAsPrisms) {
   World w = empty_world();
   w.cylinders.push_back(Cylinder{{0, 0, 0}, {0, 0, 1}, 3.0, 0.2, 0});

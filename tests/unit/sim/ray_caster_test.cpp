@@ -355,15 +355,17 @@ TEST(RayCaster, FloorStepFacesBetweenRegions) {
   EXPECT_FALSE(inner.has_value());
 }
 
-TEST(RayCaster, CeilingCoversTheWorld) {
+TEST(RayCaster, CeilingCoversTheWorldNotBeyond) {
   World w = empty_world();
   w.walls.push_back(Wall{{{0, 0}, {10, 0}}, 3.0, 0.1, 0.0, 0, {}});
+  w.start = Eigen::Vector3d(5, 2, 0);  // the world's contents reach y = 2
   w.ceiling_z_m = 3.0;
   const RayCaster caster(w);
-  const auto hit = caster.cast({5, 0.5, 1}, {0, 0, 1}, 10.0, 0.0);
+  const auto hit = caster.cast({5, 1.5, 1}, {0, 0, 1}, 10.0, 0.0);
   ASSERT_TRUE(hit.has_value());
   EXPECT_NEAR(hit->range_m, 2.0, 1e-12);
   EXPECT_EQ(hit->object, object_id(ObjectKind::kCeiling, 0));
+  EXPECT_FALSE(caster.cast({5, 2.5, 1}, {0, 0, 1}, 10.0, 0.0).has_value());  // the sky
 }
 
 TEST(RayCaster, PersonMovesWithTime) {

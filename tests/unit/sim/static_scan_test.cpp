@@ -165,14 +165,13 @@ TEST_F(OfficeScans, ModifiedIcpRegistersTwoScansToACentimetreAndATenthOfADegree)
 
 // Two scans 5.9 m apart along the office's start corridor (the reconstruction loop's first hop),
 // the reading's odometry 12 cm long. The walls fit at any shift along the corridor; a few pairs
-// (door frames, the corridor's end) fix its length, and they lie 12 cm off. The paper's SVD
-// update with the size gate at its last floor (5 cm) from the start stays where the odometry left
-// it: the gate drops those pairs, and the walls' feet hold the rest — with normals by the
-// thickness ratio alone (most of the walls near the scanners without one, paired point to
-// point). With the noise's test (IcpConfig::plane_noise_m) every variant finds it, and so does the
-// loop's registration — the point-to-plane update, the gate's floor from 20 cm down: 5.4 mm and
-// 0.11 deg here against 4.1 mm and 0.085 deg by the ratio (the noisier normals cost a little on
-// this hop; in the loop they keep doorways' scans off the wall's other face). Prints all.
+// (door frames, the corridor's end) fix its length, and they lie 12 cm off. Every variant finds
+// it: the paper's SVD update with the size gate at its last floor (5 cm) from the start, and the
+// loop's registration — the point-to-plane update, the gate's floor from 20 cm down: 5.3 mm and
+// 0.12 deg here. (Until the ceiling ended at the building, 2026-12-25, the SVD with normals by
+// the thickness ratio alone stayed 12 cm off, where the odometry left it; the noise's test,
+// IcpConfig::plane_noise_m, is tested on its own in Icp.NoisyPlanesHaveNormalsForTheSameSideGate.)
+// Prints all.
 TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
   const Eigen::Isometry3d a = planar(1.5, 7.6, 0.0), b = planar(7.21, 6.79, -19.28);
   const StaticScan ref = scan(a, 5), reading = scan(b, 6);
@@ -207,8 +206,7 @@ TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
   const auto error_m = [&](const Run& run) {
     return (b.inverse() * run.result.reading_pose).translation().norm();
   };
-  EXPECT_GT(error_m(runs[0]), 0.05);
-  for (int i = 2; i < 6; ++i) EXPECT_LT(error_m(runs[i]), 0.01) << runs[i].name;
+  for (const Run& run : runs) EXPECT_LT(error_m(run), 0.01) << run.name;
   const Run& loop = runs[5];
   EXPECT_TRUE(loop.result.icp.converged);
   EXPECT_LT(error_m(loop), 0.01);

@@ -28,17 +28,23 @@ double radical_inverse(unsigned i, unsigned b) {
 struct Sample {
   Eigen::Vector3d p;
   double area;
+  Eigen::Vector3d normal;  // the triangle's, unit
+  bool horizontal;         // the normal within ~18 deg of vertical
 };
 
 std::vector<Sample> sample_mesh(const std::vector<Triangle>& tris, double spacing) {
   std::vector<Sample> out;
   for (const Triangle& t : tris) {
-    const double area = 0.5 * (t.b - t.a).cross(t.c - t.a).norm();
+    const Eigen::Vector3d cross = (t.b - t.a).cross(t.c - t.a);
+    const double area = 0.5 * cross.norm();
     if (area <= 0.0) continue;
+    const Eigen::Vector3d normal = cross / cross.norm();
+    const bool horizontal = std::abs(normal.z()) >= 0.95;
     const unsigned n = std::max(1u, unsigned(std::lround(area / (spacing * spacing))));
     for (unsigned i = 0; i < n; ++i) {
       const double r1 = std::sqrt((i + 0.5) / n), r2 = radical_inverse(i + 1, 2);
-      out.push_back({(1 - r1) * t.a + r1 * (1 - r2) * t.b + r1 * r2 * t.c, area / n});
+      out.push_back(
+          {(1 - r1) * t.a + r1 * (1 - r2) * t.b + r1 * r2 * t.c, area / n, normal, horizontal});
     }
   }
   return out;
@@ -91,7 +97,25 @@ class PointIndex {
   std::vector<Entry> entries_;
 };
 
+SurfaceKind kind_of(const Sample& s, double floor_z, const ReconstructEvalConfig& config) {
+  if (!s.horizontal) return SurfaceKind::kWallsAndObjects;
+  if (s.p.z() <= floor_z + config.floor_band_m) return SurfaceKind::kFloor;
+  if (s.p.z() >= floor_z + config.ceiling_above_m) return SurfaceKind::kCeiling;
+  return SurfaceKind::kWallsAndObjects;
+}
+
 }  // namespace
+
+const char* to_string(SurfaceKind k) {
+  switch (k) {
+    case SurfaceKind::kFloor:
+      return "floor";
+    case SurfaceKind::kCeiling:
+      return "ceiling";
+    default:
+      return "walls_and_objects";
+  }
+}
 
 ReconstructEval evaluate_reconstruction(const TruthMesh& mesh,
                                         const std::vector<Eigen::Isometry3d>& truth,
@@ -165,6 +189,7 @@ ReconstructEval evaluate_reconstruction(const TruthMesh& mesh,
   const std::vector<Sample> samples = sample_mesh(mesh.triangles, config.sample_spacing_m);
   e.samples = samples.size();
   const double cos_min = std::cos(config.min_direction_deg * std::numbers::pi / 180.0);
+  const double sin_incidence = std::sin(config.min_incidence_deg * std::numbers::pi / 180.0);
   std::vector<int> near;
   std::vector<double> first_scan(model.size(), 0.0);  // area first covered by scan k
   std::vector<std::size_t> order(views.size());
@@ -177,7 +202,9 @@ ReconstructEval evaluate_reconstruction(const TruthMesh& mesh,
     });
     bool visible = false;
     for (std::size_t i : order) {
-      if ((views[i] - s.p).norm() > config.max_range_m) break;
+      const Eigen::Vector3d sight = s.p - views[i];
+      if (sight.norm() > config.max_range_m) break;
+      if (std::abs(s.normal.dot(sight)) < sin_incidence * sight.norm()) continue;  // edge-on
       if (!surfaces.segment_hits(views[i], s.p, 0.02)) {
         visible = true;
         break;
@@ -186,9 +213,12 @@ ReconstructEval evaluate_reconstruction(const TruthMesh& mesh,
     if (!visible) continue;
     ++e.visible_samples;
     e.visible_area_m2 += s.area;
+    SurfaceCoverage& kind = e.by_kind[std::size_t(kind_of(s, z0, config))];
+    kind.visible_m2 += s.area;
     points.scans_near(s.p, config.within_m, near);
     if (near.empty()) continue;
     e.covered += s.area;
+    kind.covered_m2 += s.area;
     first_scan[std::size_t(*std::min_element(near.begin(), near.end()))] += s.area;
     bool two = false;
     for (std::size_t a = 0; a < near.size() && !two; ++a)
@@ -199,7 +229,10 @@ ReconstructEval evaluate_reconstruction(const TruthMesh& mesh,
                               db = (s.p - scanners[std::size_t(near[b])]).normalized();
         two = da.dot(db) <= cos_min;
       }
-    if (two) e.two_directions += s.area;
+    if (two) {
+      e.two_directions += s.area;
+      kind.two_directions_m2 += s.area;
+    }
   }
   double sum = 0.0;
   for (double a : first_scan) {

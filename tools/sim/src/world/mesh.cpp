@@ -482,10 +482,13 @@ std::vector<Triangle> tessellate(const World& world) {
   const Bounds2d bounds = world_bounds(world);
   tessellate_floors(world, bounds, out);
   if (world.ceiling_z_m) {
+    // A roof over the building, not over the ground beyond it: a beam out of a window rises into
+    // the open sky (no echo), as it would outside a real building.
+    const Bounds2d roof = world_bounds(world, 0.0);
     const double z = *world.ceiling_z_m;
     const Sink sink{out, 0, object_id(ObjectKind::kCeiling, 0)};
-    sink.quad({bounds.min.x(), bounds.min.y(), z}, {bounds.min.x(), bounds.max.y(), z},
-              {bounds.max.x(), bounds.max.y(), z}, {bounds.max.x(), bounds.min.y(), z});
+    sink.quad({roof.min.x(), roof.min.y(), z}, {roof.min.x(), roof.max.y(), z},
+              {roof.max.x(), roof.max.y(), z}, {roof.max.x(), roof.min.y(), z});
   }
   return out;
 }

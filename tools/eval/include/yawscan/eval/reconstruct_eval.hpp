@@ -3,11 +3,15 @@
 // paper 000's criterion — the true mesh sampled every `sample_spacing_m`, a sample *visible* when
 // some position the robot could stand at (a grid of viewpoints at the scanner's height, clear of
 // the surfaces by the robot's radius, reachable from the first scan's position) sees it within
-// max_range_m; *covered* when a model point lies within `within_m`; covered *from two directions*
-// when two scans with a point that close saw it from directions at least `min_direction_deg`
-// apart. Fractions are of the visible area.
+// max_range_m and at least min_incidence_deg off edge-on (a desk's top at the scanner's height
+// returns nothing from anywhere); *covered* when a model point lies within `within_m`; covered
+// *from two directions* when two scans with a point that close saw it from directions at least
+// `min_direction_deg` apart. Fractions are of the visible area. The same split by kind of surface:
+// the floor and the ceiling (horizontal, within floor_band_m of the first pose's floor, or
+// ceiling_above_m or more above it; a table's top is an object), and walls and objects (the rest).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -27,6 +31,16 @@ struct ReconstructEvalConfig {
   double robot_radius_m = 0.3;
   double max_range_m = 20.0;
   double min_direction_deg = 20.0;
+  double min_incidence_deg = 5.0;  // between the line of sight and the surface
+  double floor_band_m = 0.05;
+  double ceiling_above_m = 2.0;
+};
+
+enum class SurfaceKind : int { kFloor = 0, kCeiling = 1, kWallsAndObjects = 2 };
+const char* to_string(SurfaceKind k);
+
+struct SurfaceCoverage {
+  double visible_m2 = 0.0, covered_m2 = 0.0, two_directions_m2 = 0.0;
 };
 
 struct ScanPoseError {
@@ -43,6 +57,7 @@ struct ReconstructEval {
   double two_directions = 0.0;  // fraction of the visible area
   // covered_after[k]: the fraction covered by scans 0..k (the same gauge as `covered`).
   std::vector<double> covered_after;
+  std::array<SurfaceCoverage, 3> by_kind;  // indexed by SurfaceKind
   std::size_t samples = 0, visible_samples = 0, viewpoints = 0;
   int scans = 0;
 };

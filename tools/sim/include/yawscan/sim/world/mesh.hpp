@@ -44,7 +44,8 @@ struct Triangle {
 // segments run on by half the thickness so that corners are closed. Boxes: 12 triangles each.
 // Floors: each region's visible part (later regions win where they overlap) at z_m, the floor at 0
 // outside every region over the world's bounding box plus 1 m, and a vertical step face wherever
-// the floor height changes across a region border. The ceiling, if set, over the same rectangle.
+// the floor height changes across a region border. The ceiling, if set, over the world's
+// bounding box without the margin (a roof over the building; beyond it, the sky).
 std::vector<Triangle> tessellate(const World& world);
 
 // tessellate() plus every cylinder as a closed prism of `segments` sides (>= 3).
@@ -55,7 +56,7 @@ std::vector<Triangle> tessellate_for_export(const World& world, int segments = 1
 // object id (format in docs/worlds.md, "Ground truth").
 std::string world_mesh_ply(const World& world);
 
-// The rectangle the ground and the ceiling cover: everything in the world plus `margin_m`.
+// The rectangle around everything in the world plus `margin_m` (the ground: 1 m; the ceiling: 0).
 struct Bounds2d {
   Eigen::Vector2d min{0, 0};
   Eigen::Vector2d max{0, 0};
