@@ -2,6 +2,7 @@
 // the room by itself and stops, writes the model (PLY, 3DTK with poses), the maps (PNG, SVG), the
 // run report and the ground truth; `yawscanctl eval reconstruct` scores it — the room's visible
 // surface covered within 3 cm and from two directions, each scan registered within a centimetre.
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -55,6 +56,26 @@ TEST(ReconstructCommand, ReconstructsTheBoxRoomByItselfAndScoresIt) {
   ASSERT_EQ(j["per_scan"].size(), std::size_t(j["scans"].get<int>()));
   EXPECT_NEAR(j["per_scan"].back()["covered_after"].get<double>(), j["covered"].get<double>(),
               1e-9);
+
+  // The holes as a cloud: the visible samples no point covers (fewer than 5 % of the ~10 cm
+  // samples of a room > 40 m2; a 10 cm sample spans 0.01 m2).
+  const std::string holes = out + "/holes.ply";
+  ASSERT_EQ(run_command(kCtl + " eval reconstruct --truth " + out + "/ground_truth " + out +
+                        " --uncovered " + holes)
+                .code,
+            0);
+  std::ifstream hole_file(holes, std::ios::binary);
+  std::string line;
+  std::size_t hole_points = 0;
+  while (std::getline(hole_file, line) && line != "end_header")
+    std::sscanf(line.c_str(), "element vertex %zu", &hole_points);
+  ASSERT_EQ(line, "end_header");
+  EXPECT_NEAR(double(hole_points) * 0.01,
+              (1.0 - j["covered"].get<double>()) * j["visible_area_m2"].get<double>(), 0.1);
+  EXPECT_EQ(run_command(kCtl + " eval reconstruct --truth " + out + "/ground_truth " + out +
+                        " --uncovered " + out + "/holes.csv")
+                .code,
+            1);
 
   // Refusals: a run folder without run.json, a missing truth.
   EXPECT_EQ(

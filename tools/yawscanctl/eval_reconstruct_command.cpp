@@ -22,7 +22,8 @@ namespace {
 struct Options {
   std::string truth, run;
   bool json = false;
-  double reach = 0.0;  // > 0: report the scans and path it took to cover this fraction
+  double reach = 0.0;     // > 0: report the scans and path it took to cover this fraction
+  std::string uncovered;  // a .ply file for the visible samples not covered
   eval::ReconstructEvalConfig config;
 };
 
@@ -77,8 +78,24 @@ int score(const Options& o) {
   if (model.size() != truth->size())
     return fail(std::to_string(model.size()) + " clouds in " + o.run + "/clouds but " +
                 std::to_string(truth->size()) + " poses in " + poses_path);
+  eval::ReconstructEvalConfig config = o.config;
+  config.keep_uncovered = !o.uncovered.empty();
   const eval::ReconstructEval e =
-      eval::evaluate_reconstruction(*mesh, *truth, registered, model, o.config);
+      eval::evaluate_reconstruction(*mesh, *truth, registered, model, config);
+  if (!o.uncovered.empty()) {
+    core::Cloud holes;
+    for (const Eigen::Vector3d& p : e.uncovered) {
+      core::CloudPoint q;
+      q.world = p.cast<float>();
+      holes.push(q);
+    }
+    const fs::path file(o.uncovered);
+    if (file.extension() != ".ply") return fail("--uncovered " + o.uncovered + ": not a .ply file");
+    const std::string dir = file.has_parent_path() ? file.parent_path().string() : ".";
+    auto written =
+        drivers::write_cloud(holes, core::formats::CloudFormat::kPly, dir, file.stem().string());
+    if (!written) return fail(written.error().message);
+  }
   const double path_m = run.value("path_m", 0.0);
   // The path driven after each scan (its planned path; the next scan stands at its end).
   std::vector<double> path_after;
@@ -174,6 +191,8 @@ void add_eval_reconstruct_command(CLI::App& eval, Action& action) {
   r->add_option("--min-direction", opts.config.min_direction_deg,
                 "degrees between two views to count as two directions")
       ->capture_default_str();
+  r->add_option("--uncovered", opts.uncovered,
+                "write the visible samples no model point covers to this .ply file");
   r->add_option("--min-incidence", opts.config.min_incidence_deg,
                 "degrees between a line of sight and the surface it sees, at least (0: edge-on "
                 "counts)")

@@ -216,7 +216,10 @@ ReconstructEval evaluate_reconstruction(const TruthMesh& mesh,
     SurfaceCoverage& kind = e.by_kind[std::size_t(kind_of(s, z0, config))];
     kind.visible_m2 += s.area;
     points.scans_near(s.p, config.within_m, near);
-    if (near.empty()) continue;
+    if (near.empty()) {
+      if (config.keep_uncovered) e.uncovered.push_back(s.p);
+      continue;
+    }
     e.covered += s.area;
     kind.covered_m2 += s.area;
     first_scan[std::size_t(*std::min_element(near.begin(), near.end()))] += s.area;

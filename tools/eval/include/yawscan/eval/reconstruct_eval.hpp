@@ -34,6 +34,7 @@ struct ReconstructEvalConfig {
   double min_incidence_deg = 5.0;  // between the line of sight and the surface
   double floor_band_m = 0.05;
   double ceiling_above_m = 2.0;
+  bool keep_uncovered = false;  // ReconstructEval::uncovered
 };
 
 enum class SurfaceKind : int { kFloor = 0, kCeiling = 1, kWallsAndObjects = 2 };
@@ -58,6 +59,7 @@ struct ReconstructEval {
   // covered_after[k]: the fraction covered by scans 0..k (the same gauge as `covered`).
   std::vector<double> covered_after;
   std::array<SurfaceCoverage, 3> by_kind;  // indexed by SurfaceKind
+  std::vector<Eigen::Vector3d> uncovered;  // the visible samples not covered (keep_uncovered)
   std::size_t samples = 0, visible_samples = 0, viewpoints = 0;
   int scans = 0;
 };
