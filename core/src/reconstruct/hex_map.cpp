@@ -258,6 +258,10 @@ HexMap HexMapAccumulator::map(const Eigen::Vector3d& scanner) const {
   m.coverage.assign(cells, 0.0f);
   const int stride = std::max(1, config.candidate_stride);
   const int lines = std::max(4, config.virtual_lines);
+  // A line's length in cells: the reliable range, or across the whole map.
+  const double reach = config.line_range_m > 0.0
+                           ? std::min(double(m.size), config.line_range_m / config.cell_m)
+                           : double(m.size);
   for (int y = 0; y < m.size; y += stride)
     for (int x = 0; x < m.size; x += stride) {
       const int c = y * m.size + x;
@@ -267,8 +271,7 @@ HexMap HexMapAccumulator::map(const Eigen::Vector3d& scanner) const {
       const Eigen::Vector3d from(x + 0.5, y + 0.5, 0.5);
       for (int l = 0; l < lines; ++l) {
         const double a = 2.0 * std::numbers::pi * l / lines;
-        const Eigen::Vector3d to =
-            from + double(m.size) * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+        const Eigen::Vector3d to = from + reach * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
         traverse(from, to, [&](const Eigen::Vector3i& w) {
           if (w.x() < 0 || w.y() < 0 || w.x() >= m.size || w.y() >= m.size) return false;
           const int k = w.y() * m.size + w.x();

@@ -121,6 +121,28 @@ TEST_F(RoomMap, CoverageIsHighestWhereTheHiddenSpaceIsInView) {
   EXPECT_EQ(d.hac[std::size_t(best_cell)], m.hac[std::size_t(best_cell)]);
 }
 
+// Virtual lines limited to a range count only the unknown space within it; a range beyond the
+// map's edge is the unlimited line.
+TEST_F(RoomMap, ALineRangeCountsTheHiddenSpaceWithinIt) {
+  const HexMap& m = *map_;
+  const Cloud scan = test::scan_room(ScanPattern::kYawing, 3.0, 4.0, 0.0);
+  const auto with_range = [&](double range_m) {
+    HexMapConfig c = room_config();
+    c.line_range_m = range_m;
+    return build_hex_map(registration::world_points(scan), {3.0, 4.0, 0.8}, c);
+  };
+  const HexMap near = with_range(0.5), far = with_range(100.0);
+  double all = 0.0, within = 0.0;
+  for (std::size_t c = 0; c < m.hac.size(); ++c) {
+    EXPECT_EQ(far.hac[c], m.hac[c]) << c;
+    EXPECT_LE(near.hac[c], m.hac[c]) << c;
+    all += m.hac[c];
+    within += near.hac[c];
+  }
+  EXPECT_GT(all, 0.0);
+  EXPECT_LT(within, 0.5 * all);
+}
+
 // The accumulated map of two scans: the second, from beside the box's far end, sees the floor
 // the first could not, so the space behind the box becomes empty and movable; a scanner outside
 // the map leaves nothing movable and nothing to score.

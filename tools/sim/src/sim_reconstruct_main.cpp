@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
   app.add_option("--reliable-range", loop.planner.reliable_range_m)->capture_default_str();
   app.add_option("--max-range", loop.planner.max_range_m)->capture_default_str();
   app.add_option("--min-gain", loop.planner.min_gain)->capture_default_str();
+  app.add_option("--line-range", loop.hex_map.line_range_m,
+                 "virtual lines for HAC and CAC end this far from their cell (0: the map's edge)")
+      ->capture_default_str();
   app.add_option("--scan-cost", loop.planner.scan_cost_m,
                  "a scan's time as metres driven: eq. 3 weighs a position r away by "
                  "scan_cost / (r + scan_cost); 0: not at all")

@@ -41,6 +41,7 @@ struct HexMapConfig {
   double robot_radius_m = 0.3;  // occupied cells block the robot this far around them
   double robot_height_m = 1.0;  // only layers below this block it (a door's lintel not)
   int virtual_lines = 64;       // per cell for HAC and CAC
+  double line_range_m = 0.0;    // a virtual line ends this far from its cell (0: at the map's edge)
   double beta = 1.0;            // CAC's weight: small = fast, large = detailed reconstruction
   int candidate_stride = 1;     // HAC/CAC/S for every n-th cell in x and y (others 0)
 };

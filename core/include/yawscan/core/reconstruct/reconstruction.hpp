@@ -95,11 +95,12 @@ struct ReconstructionConfig {
   int max_scans = 60;       // a safety stop (the loop stops by itself before)
   int max_rejections = 20;  // unreachable targets tried per step before stopping
   // A path longer than this is driven only this far, where the next scan is taken (and the
-  // planner chooses again): the odometry's heading error grows with the path (0.6 deg/m in the
-  // simulator), and registrations after 15-19 m legs landed on aliases (BENCHMARKS.md: over
-  // three seeds the office's mean errors 0.10 / 0.06 / 0.10 m against 0.38 / 0.10 / 0.13 m).
-  // 0: the whole path.
-  double max_leg_m = 8.0;
+  // planner chooses again); 0: the whole path. Before the scans on the way were registered,
+  // registrations after 15-19 m legs landed on aliases and 8 m legs kept them off; with them the
+  // odometry's error is corrected every few metres, and the limit only added scans the planner
+  // did not choose (BENCHMARKS.md, session 19: 41 / 49 / 41 scans against 35 / 33 / 35 over the
+  // office's seeds 1-3, as well registered).
+  double max_leg_m = 0.0;
   // localise(): a scan made while driving is registered once the odometry has run this far since
   // the last accepted registration (others only extend that path); 0: every one.
   double localise_every_m = 2.0;
