@@ -136,8 +136,8 @@ TEST_F(RoomMap, ALineRangeCountsTheHiddenSpaceWithinIt) {
   for (std::size_t c = 0; c < m.hac.size(); ++c) {
     EXPECT_EQ(far.hac[c], m.hac[c]) << c;
     EXPECT_LE(near.hac[c], m.hac[c]) << c;
-    all += m.hac[c];
-    within += near.hac[c];
+    all += double(m.hac[c]);
+    within += double(near.hac[c]);
   }
   EXPECT_GT(all, 0.0);
   EXPECT_LT(within, 0.5 * all);
