@@ -75,7 +75,7 @@ TEST(ReconstructCommand, ReconstructsTheBoxRoomByItselfAndScoresIt) {
   EXPECT_EQ(run_command(kCtl + " eval reconstruct --truth " + out + "/ground_truth " + out +
                         " --uncovered " + out + "/holes.csv")
                 .code,
-            1);
+            2);
 
   // Refusals: a run folder without run.json, a missing truth.
   EXPECT_EQ(

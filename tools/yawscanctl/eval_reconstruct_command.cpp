@@ -4,6 +4,7 @@
 // 3 cm and from two directions, scans and path length.
 #include <nlohmann/json.hpp>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -44,8 +45,19 @@ int run_eval_reconstruct(const Options& o) {
   }
 }
 
+bool is_ply(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".ply" && !std::filesystem::path(path).stem().empty();
+}
+
 int score(const Options& o) {
   namespace fs = std::filesystem;
+  if (!o.uncovered.empty() && !is_ply(o.uncovered)) {
+    std::fprintf(stderr, "yawscanctl eval reconstruct: --uncovered %s: not a .ply file\n",
+                 o.uncovered.c_str());
+    return kUsage;
+  }
   const std::string mesh_path = (fs::path(o.truth) / "world_mesh.ply").string();
   const std::string poses_path = (fs::path(o.truth) / "scan_poses.csv").string();
   const std::string run_path = (fs::path(o.run) / "run.json").string();
@@ -90,7 +102,6 @@ int score(const Options& o) {
       holes.push(q);
     }
     const fs::path file(o.uncovered);
-    if (file.extension() != ".ply") return fail("--uncovered " + o.uncovered + ": not a .ply file");
     const std::string dir = file.has_parent_path() ? file.parent_path().string() : ".";
     auto written =
         drivers::write_cloud(holes, core::formats::CloudFormat::kPly, dir, file.stem().string());

@@ -133,6 +133,18 @@ TEST(ReconstructEval, ASurfaceSeenOnlyEdgeOnIsNotVisibleAndKindsSplitTheArea) {
       0.01);  // the table's top is an object
   EXPECT_NEAR(floor.covered_m2 + ceiling.covered_m2 + rest.covered_m2,
               e.covered * e.visible_area_m2, 1e-9);
+  // With object ids the mesh says what is what: the ceiling's two triangles labelled a box (kind
+  // 2), the rest walls (kind 1), the floor's a floor (kind 4).
+  TruthMesh labelled = m;
+  labelled.object.assign(labelled.triangles.size(), 1u << 24);
+  labelled.object[0] = labelled.object[1] = 4u << 24;
+  labelled.object[2] = labelled.object[3] = 2u << 24;
+  const ReconstructEval by_id =
+      evaluate_reconstruction(labelled, {at(3, 1)}, {at(3, 1)}, model, coarse());
+  EXPECT_NEAR(by_id.by_kind[std::size_t(SurfaceKind::kFloor)].visible_m2, floor.visible_m2, 1e-9);
+  EXPECT_DOUBLE_EQ(by_id.by_kind[std::size_t(SurfaceKind::kCeiling)].visible_m2, 0.0);
+  EXPECT_NEAR(by_id.by_kind[std::size_t(SurfaceKind::kWallsAndObjects)].visible_m2,
+              rest.visible_m2 + ceiling.visible_m2, 1e-9);
 }
 
 TEST(ReconstructEval, PoseErrorsAreTheRegisteredPosesDistances) {

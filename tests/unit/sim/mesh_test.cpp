@@ -153,9 +153,10 @@ TEST(Mesh, TheCeilingEndsAtTheBuildingAndAWindowLooksIntoTheSky) {
   EXPECT_NEAR(ceiling, (roof.max - roof.min).prod(), 1e-9);
   EXPECT_LT(ceiling, (ground.max - ground.min).prod());
   const RayCaster caster(w);
-  // From the room's middle at 0.75 m, up and out through the window: nothing.
-  const Vector3d eye(2.0, 2.0, 0.75), sill_top(0.0, 2.0, 2.0);
-  EXPECT_FALSE(caster.cast(eye, (sill_top - eye).normalized(), 30.0, 0.0).has_value());
+  // From 0.6 m inside at 0.75 m, up and out through the window: nothing (the ceiling's old 1 m
+  // margin met this beam at x = -0.47).
+  const Vector3d eye(0.6, 2.0, 0.75), in_window(0.0, 2.0, 1.9);
+  EXPECT_FALSE(caster.cast(eye, (in_window - eye).normalized(), 30.0, 0.0).has_value());
   // Up inside the room: the ceiling.
   const auto up = caster.cast(eye, Vector3d(0.3, 0.0, 1.0).normalized(), 30.0, 0.0);
   ASSERT_TRUE(up.has_value());

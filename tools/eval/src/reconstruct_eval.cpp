@@ -30,11 +30,14 @@ struct Sample {
   double area;
   Eigen::Vector3d normal;  // the triangle's, unit
   bool horizontal;         // the normal within ~18 deg of vertical
+  std::uint32_t object;    // the triangle's object id (0: none)
 };
 
-std::vector<Sample> sample_mesh(const std::vector<Triangle>& tris, double spacing) {
+std::vector<Sample> sample_mesh(const TruthMesh& mesh, double spacing) {
   std::vector<Sample> out;
-  for (const Triangle& t : tris) {
+  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
+    const Triangle& t = mesh.triangles[k];
+    const std::uint32_t object = k < mesh.object.size() ? mesh.object[k] : 0u;
     const Eigen::Vector3d cross = (t.b - t.a).cross(t.c - t.a);
     const double area = 0.5 * cross.norm();
     if (area <= 0.0) continue;
@@ -43,8 +46,8 @@ std::vector<Sample> sample_mesh(const std::vector<Triangle>& tris, double spacin
     const unsigned n = std::max(1u, unsigned(std::lround(area / (spacing * spacing))));
     for (unsigned i = 0; i < n; ++i) {
       const double r1 = std::sqrt((i + 0.5) / n), r2 = radical_inverse(i + 1, 2);
-      out.push_back(
-          {(1 - r1) * t.a + r1 * (1 - r2) * t.b + r1 * r2 * t.c, area / n, normal, horizontal});
+      out.push_back({(1 - r1) * t.a + r1 * (1 - r2) * t.b + r1 * r2 * t.c, area / n, normal,
+                     horizontal, object});
     }
   }
   return out;
@@ -97,7 +100,15 @@ class PointIndex {
   std::vector<Entry> entries_;
 };
 
+// By the mesh's object id where it has one (world_mesh.ply: the kind in the top 8 bits, 4 floor,
+// 6 ceiling; docs/worlds.md "Ground truth"), else by height.
 SurfaceKind kind_of(const Sample& s, double floor_z, const ReconstructEvalConfig& config) {
+  constexpr std::uint32_t kFloorObject = 4, kCeilingObject = 6;
+  if (s.object != 0) {
+    if (s.object >> 24 == kFloorObject) return SurfaceKind::kFloor;
+    if (s.object >> 24 == kCeilingObject) return SurfaceKind::kCeiling;
+    return SurfaceKind::kWallsAndObjects;
+  }
   if (!s.horizontal) return SurfaceKind::kWallsAndObjects;
   if (s.p.z() <= floor_z + config.floor_band_m) return SurfaceKind::kFloor;
   if (s.p.z() >= floor_z + config.ceiling_above_m) return SurfaceKind::kCeiling;
@@ -186,7 +197,7 @@ ReconstructEval evaluate_reconstruction(const TruthMesh& mesh,
   for (const Eigen::Isometry3d& r : registered)
     scanners.push_back(r.translation() + Eigen::Vector3d(0, 0, h));
   const PointIndex points(model, config.within_m);
-  const std::vector<Sample> samples = sample_mesh(mesh.triangles, config.sample_spacing_m);
+  const std::vector<Sample> samples = sample_mesh(mesh, config.sample_spacing_m);
   e.samples = samples.size();
   const double cos_min = std::cos(config.min_direction_deg * std::numbers::pi / 180.0);
   const double sin_incidence = std::sin(config.min_incidence_deg * std::numbers::pi / 180.0);

@@ -7,8 +7,9 @@
 // returns nothing from anywhere); *covered* when a model point lies within `within_m`; covered
 // *from two directions* when two scans with a point that close saw it from directions at least
 // `min_direction_deg` apart. Fractions are of the visible area. The same split by kind of surface:
-// the floor and the ceiling (horizontal, within floor_band_m of the first pose's floor, or
-// ceiling_above_m or more above it; a table's top is an object), and walls and objects (the rest).
+// the floor, the ceiling, and walls and objects (the rest) — by the mesh's object ids where it has
+// them, else horizontal faces up to floor_band_m above the first pose's floor and from
+// ceiling_above_m above it (a table's top is an object).
 #pragma once
 
 #include <array>
@@ -32,7 +33,7 @@ struct ReconstructEvalConfig {
   double max_range_m = 20.0;
   double min_direction_deg = 20.0;
   double min_incidence_deg = 5.0;  // between the line of sight and the surface
-  double floor_band_m = 0.05;
+  double floor_band_m = 0.05;      // the kinds by height, for meshes without object ids
   double ceiling_above_m = 2.0;
   bool keep_uncovered = false;  // ReconstructEval::uncovered
 };
