@@ -116,11 +116,9 @@ registration::OdometryBounds grown_bounds(const registration::OdometryBounds& ba
   return b;
 }
 
-registration::OdometryBounds plausible_bounds(
+registration::OdometryBounds relative_drift(
     const registration::OdometryBounds& anchor_drift,
-    const std::vector<registration::OdometryBounds>& reference_drifts,
-    const registration::OdometryBounds& per_m, double driven_m,
-    const registration::OdometryBounds& margin) {
+    const std::vector<registration::OdometryBounds>& reference_drifts) {
   registration::OdometryBounds relative{0, 0, 0, 0};
   const auto widest = [](double& to, double a, double b) { to = std::max(to, std::abs(a - b)); };
   for (const registration::OdometryBounds& r : reference_drifts) {
@@ -129,7 +127,16 @@ registration::OdometryBounds plausible_bounds(
     widest(relative.yaw_rad, anchor_drift.yaw_rad, r.yaw_rad);
     widest(relative.tilt_rad, anchor_drift.tilt_rad, r.tilt_rad);
   }
-  return plus(grown_bounds(relative, per_m, driven_m), margin);
+  return relative;
+}
+
+registration::OdometryBounds plausible_bounds(
+    const registration::OdometryBounds& anchor_drift,
+    const std::vector<registration::OdometryBounds>& reference_drifts,
+    const registration::OdometryBounds& per_m, double driven_m,
+    const registration::OdometryBounds& margin) {
+  return plus(grown_bounds(relative_drift(anchor_drift, reference_drifts), per_m, driven_m),
+              margin);
 }
 
 bool allowed_by(const registration::OdometryBounds& coarse,
@@ -206,8 +213,7 @@ Reconstruction::Registered Reconstruction::register_scan(const Cloud& scan,
   // references (widened when they were fitted long before).
   out.plausible = plausible_bounds(anchor_drift_, drifts, config_.bounds_per_m, driven_m,
                                    config_.accept_margin);
-  const registration::OdometryBounds relative = plausible_bounds(
-      anchor_drift_, drifts, config_.bounds_per_m, 0.0, registration::OdometryBounds{0, 0, 0, 0});
+  const registration::OdometryBounds relative = relative_drift(anchor_drift_, drifts);
   // Coarse to fine: thinned scans within `bounds` first, then every selected point within tight
   // bounds about the coarse result.
   const auto two_passes = [&](const registration::OdometryBounds& bounds) {

@@ -189,6 +189,12 @@ TEST(ReconstructionBounds, PlausibleOnesHoldTheAnchorsDriftRelativeToTheReferenc
   const registration::OdometryBounds along = plausible_bounds(chain, {near}, per_m, 0.0, none);
   EXPECT_NEAR(along.horizontal_m, 0.03, 1e-12);
   EXPECT_NEAR(along.tilt_rad, 0.2 * kDeg, 1e-12);
+  // The relative drift is that, without growth or margin.
+  const registration::OdometryBounds relative = relative_drift(chain, {near, none});
+  EXPECT_DOUBLE_EQ(relative.horizontal_m, back.horizontal_m);
+  EXPECT_DOUBLE_EQ(relative.vertical_m, back.vertical_m);
+  EXPECT_DOUBLE_EQ(relative.yaw_rad, back.yaw_rad);
+  EXPECT_DOUBLE_EQ(relative.tilt_rad, back.tilt_rad);
 }
 
 // A fit that moved the guess further than the odometry's error model allows for the path since

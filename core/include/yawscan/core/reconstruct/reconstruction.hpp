@@ -222,9 +222,14 @@ registration::OdometryBounds grown_bounds(const registration::OdometryBounds& ba
                                           const registration::OdometryBounds& per_m,
                                           double driven_m);
 
-// The bounds within which a registration is accepted: the anchor's drift relative to the
-// references' (per component, the largest difference: returned to scans fitted long before, the
-// drift since), grown by `per_m` over the `driven_m` metres since the anchor, plus `margin`.
+// The anchor's drift relative to the references' drifts: per component, the largest difference
+// (returned to scans fitted long before, the drift since).
+registration::OdometryBounds relative_drift(
+    const registration::OdometryBounds& anchor_drift,
+    const std::vector<registration::OdometryBounds>& reference_drifts);
+
+// The bounds within which a registration is accepted: relative_drift() grown by `per_m` over the
+// `driven_m` metres since the anchor, plus `margin`.
 registration::OdometryBounds plausible_bounds(
     const registration::OdometryBounds& anchor_drift,
     const std::vector<registration::OdometryBounds>& reference_drifts,
