@@ -31,26 +31,25 @@ std::vector<std::size_t> nearest_scans(const std::vector<Cloud>& model,
   return out;
 }
 
-// Those scans in one cloud whose line numbers stay distinct per scan (so each keeps its line/beam
+// Clouds in one whose line numbers stay distinct per cloud (so each keeps its line/beam
 // organisation for normals).
-Cloud merged(const std::vector<Cloud>& model, const std::vector<std::size_t>& scans) {
+Cloud merged(const std::vector<const Cloud*>& clouds) {
   Cloud out;
-  out.mount = model[scans.front()].mount;
-  out.origin = model[scans.front()].origin;
+  out.mount = clouds.front()->mount;
+  out.origin = clouds.front()->origin;
   std::uint32_t line_offset = 0;
-  for (const std::size_t i : scans) {
-    const Cloud& c = model[i];
+  for (const Cloud* c : clouds) {
     std::uint32_t lines = 0;
-    for (std::size_t j = 0; j < c.size(); ++j) {
-      CloudPoint q = c.point(j);
+    for (std::size_t j = 0; j < c->size(); ++j) {
+      CloudPoint q = c->point(j);
       q.line += line_offset;
-      lines = std::max(lines, c.line[j] + 1);
+      lines = std::max(lines, c->line[j] + 1);
       out.push(q);
     }
-    // The track, line for line, so that each point keeps its own scan's scanner position.
+    // The track, line for line, so that each point keeps its own cloud's scanner position.
     for (std::uint32_t l = 0; l <= lines; ++l)
-      out.push_track(l < c.track.size() ? c.track[l] : c.origin);
-    line_offset += lines + 1;  // a gap: the last line of one scan is no neighbour of the next
+      out.push_track(l < c->track.size() ? c->track[l] : c->origin);
+    line_offset += lines + 1;  // a gap: the last line of one cloud is no neighbour of the next
   }
   return out;
 }
@@ -205,9 +204,37 @@ Reconstruction::Registered Reconstruction::register_scan(const Cloud& scan,
   const Cloud in_guess = transformed(scan, guess * scan.origin.isometry().inverse());
   const std::vector<std::size_t> nearest =
       nearest_scans(model_, reference_, in_guess.origin.translation, config_.model_scans);
-  const Cloud reference = merged(model_, nearest);
+  std::vector<const Cloud*> clouds;
   std::vector<registration::OdometryBounds> drifts;
-  for (const std::size_t i : nearest) drifts.push_back(drift_[i]);
+  for (const std::size_t i : nearest) {
+    clouds.push_back(&model_[i]);
+    drifts.push_back(drift_[i]);
+  }
+  Registered out = register_against(merged(clouds), drifts, in_guess, guess, driven_m, fit);
+  // New ground (through a door, round a corner) overlaps the stops' scans little: refused there,
+  // the scan is registered once more with the last one made on the way that was accepted, which
+  // saw that ground from a metre or two away. Its pose then drifts from that scan's.
+  const bool drive_near =
+      last_drive_ && config_.drive_reference_m > 0.0 &&
+      (last_drive_->cloud.origin.translation - in_guess.origin.translation).head<2>().norm() <=
+          config_.drive_reference_m;
+  if (!out.accepted && drive_near) {
+    clouds.push_back(&last_drive_->cloud);
+    drifts.push_back(last_drive_->drift);
+    Registered with = register_against(merged(clouds), drifts, in_guess, guess, driven_m, fit);
+    if (with.accepted) {
+      with.drive_reference = true;
+      with.drift = plus(last_drive_->drift, fit);
+      return with;
+    }
+  }
+  return out;
+}
+
+Reconstruction::Registered Reconstruction::register_against(
+    const Cloud& reference, const std::vector<registration::OdometryBounds>& drifts,
+    const Cloud& in_guess, const Eigen::Isometry3d& guess, double driven_m,
+    const registration::OdometryBounds& fit) const {
   Registered out;
   // What the odometry's error model allows, and about the guess the drift relative to the
   // references (widened when they were fitted long before).
@@ -282,8 +309,9 @@ Localisation Reconstruction::localise(const Cloud& raw) {
   const bool any = mask_dynamic(raw, config_.mask, grid, masked).masked > 0;
   // Driven to its origin: the path so far less the part of its track after the origin.
   const double after = track_after_origin(raw);
-  const Registered r = register_scan(any ? without_masked(raw, masked) : raw, out.pose,
-                                     odometry_path_m_ - after, config_.drive_fit_bounds);
+  const Cloud scan = any ? without_masked(raw, masked) : raw;
+  const Registered r =
+      register_scan(scan, out.pose, odometry_path_m_ - after, config_.drive_fit_bounds);
   out.tried = true;
   out.registration = r.result;
   out.within_bounds = r.within_bounds;
@@ -291,8 +319,10 @@ Localisation Reconstruction::localise(const Cloud& raw) {
   out.relocalised = r.relocalised;
   out.drift = r.drift;
   out.plausible = r.plausible;
+  out.drive_reference = r.drive_reference;
   if (out.registered) {
     out.pose = r.result.reading_pose;
+    last_drive_ = DriveReference{transformed(scan, out.pose * odom.inverse()), r.drift};
     anchor_drift_ = r.drift;
     anchor_pose_ = out.pose;
     anchor_odometry_ = odom;
@@ -331,6 +361,7 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
     step.within_bounds = r.within_bounds;
     step.registered = r.accepted;
     step.relocalised = r.relocalised;
+    step.drive_reference = r.drive_reference;
     step.plausible = r.plausible;
     anchor_drift_ = r.drift;  // unchanged when refused
     if (r.accepted) pose = r.result.reading_pose;

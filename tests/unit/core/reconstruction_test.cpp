@@ -2,7 +2,8 @@
 // with the path driven and the drift between the anchor and the references, and a registered pose
 // further from the odometry's guess than they allow is refused; a refused scan is no reference for
 // the next; a long path is driven a leg at a time; a scan made on the way, once registered, is
-// where the next guess chains from. The loop itself runs on the simulated robot:
+// where the next guess chains from, and a reference for a stop refused on new ground. The loop
+// itself runs on the simulated robot:
 // tests/unit/sim/reconstruct_run_test.cpp.
 #include "yawscan/core/reconstruct/reconstruction.hpp"
 
@@ -239,6 +240,63 @@ TEST(Reconstruction, AFitTheOdometryCannotExplainNeedsManyPairs) {
   const ReconstructionStep turned = second(strict, 4.0, turn);
   EXPECT_FALSE(turned.registered);
   EXPECT_FALSE(turned.within_bounds);
+}
+
+// Two rooms, a wall at x = 5 between them with a 1 m door at y = 3.5..4.5, scanned as the loop
+// gets it: from (x, y, yaw) in the odometry's frame, drifted by `world_error`.
+Cloud two_rooms_scan(double x, double y, double yaw, const Eigen::Isometry3d& world_error,
+                     std::uint32_t seed) {
+  test::Scene scene;
+  scene.boxes = {test::kTable, {{4.9, 0, 0}, {5.1, 3.5, 3}}, {{4.9, 4.5, 0}, {5.1, 8, 3}}};
+  Cloud c = test::scan_scene(scene, ScanPattern::kYawing, x, y, yaw, 7, 1'000'000'000, 0.01, seed);
+  c.mount.drive_in_base.translation() = Eigen::Vector3d(0, 0, 0.8);
+  c.origin = c.track.front();
+  return transformed(c, world_error);
+}
+
+// Through a door the stops' scans overlap a new room little: against them the stop there is
+// refused, and with nothing of that room among the references every later scan in it would be
+// too. The scan made in the doorway on the way saw both rooms; registered with it as well, the
+// stop lands at its true pose and is a reference.
+TEST(Reconstruction, AStopOnNewGroundRegistersWithTheScanOnTheWay) {
+  ReconstructionConfig config;
+  config.grid_min = {-2, -2};
+  config.grid_max = {12, 10};
+  const Eigen::Isometry3d none = Eigen::Isometry3d::Identity();
+  // The odometry's frame drifts from the world's on the way, a little more by the stop.
+  const Eigen::Isometry3d in_door = planar(0.05, -0.03, 0.5 * kDeg) * planar(0, 0, 0).inverse();
+  const Eigen::Isometry3d at_stop = planar(0.09, -0.01, 1.0 * kDeg) * planar(0, 0, 0).inverse();
+  const auto run = [&](const ReconstructionConfig& c) {
+    Reconstruction loop(c);
+    EXPECT_FALSE(loop.add_scan(two_rooms_scan(2.0, 4.0, 0.0, none, 1)).done);
+    const Localisation door = loop.localise(two_rooms_scan(5.0, 4.0, 0.0, in_door, 2));
+    EXPECT_TRUE(door.registered);
+    EXPECT_FALSE(door.drive_reference);  // the west room's scan is enough
+    const Eigen::Isometry3d door_err = planar(5.0, 4.0, 0.0).inverse() * door.pose;
+    EXPECT_LT(door_err.translation().head<2>().norm(), 0.02);
+    return std::pair{loop.add_scan(two_rooms_scan(7.8, 4.0, 0.0, at_stop, 3)), loop.references()};
+  };
+  ReconstructionConfig without = config;
+  without.drive_reference_m = 0.0;
+  const auto [refused, refused_references] = run(without);
+  EXPECT_FALSE(refused.registered);
+  EXPECT_LT(refused.registration.icp.correspondences, config.min_correspondences);
+  EXPECT_EQ(refused_references, (std::vector<bool>{true, false}));
+
+  const auto [step, references] = run(config);
+  EXPECT_TRUE(step.registered);
+  EXPECT_TRUE(step.drive_reference);
+  EXPECT_GE(step.registration.icp.correspondences, config.min_correspondences);
+  EXPECT_EQ(references, (std::vector<bool>{true, true}));
+  const Eigen::Isometry3d truth = planar(7.8, 4.0, 0.0);
+  const Eigen::Isometry3d guess_err = truth.inverse() * step.guess;
+  EXPECT_GT(guess_err.translation().head<2>().norm(), 0.05);  // the odometry alone is off
+  const Eigen::Isometry3d err = truth.inverse() * step.pose;
+  EXPECT_LT(err.translation().head<2>().norm(), 0.02);
+  EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle(), 0.2 * kDeg);
+  // Its drift is the scan on the way's plus its own fit's.
+  EXPECT_DOUBLE_EQ(step.drift.horizontal_m,
+                   config.drive_fit_bounds.horizontal_m + config.stop_fit_bounds.horizontal_m);
 }
 
 }  // namespace

@@ -81,6 +81,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--model-scans", loop.model_scans, "scans registered against")
       ->capture_default_str();
+  app.add_option("--drive-reference", loop.drive_reference_m,
+                 "a refused scan is registered again with the last accepted scan made on the way "
+                 "within this distance (m; 0: never)")
+      ->capture_default_str();
   app.add_option("--max-iterations", loop.registration.icp.max_iterations)->capture_default_str();
   app.add_option("--min-range", loop.registration.selection.min_range_m)->capture_default_str();
   CLI11_PARSE(app, argc, argv);

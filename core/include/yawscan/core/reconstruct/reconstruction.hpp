@@ -104,6 +104,11 @@ struct ReconstructionConfig {
   // localise(): a scan made while driving is registered once the odometry has run this far since
   // the last accepted registration (others only extend that path); 0: every one.
   double localise_every_m = 2.0;
+  // A scan refused against the model_scans nearest is registered once more with the last scan
+  // made on the way that was accepted, if that lies within this distance of its guess (m; 0:
+  // never). New ground overlaps the stops little: one refused stop past a door left every later
+  // scan there with nothing to fit (BENCHMARKS.md, session 20).
+  double drive_reference_m = 6.0;
 };
 
 // Why a step ended the loop.
@@ -133,6 +138,9 @@ struct ReconstructionStep {
   // Accepted outside them: nothing within fitted (ReconstructionConfig::
   // min_relocalisation_correspondences).
   bool relocalised = false;
+  // Accepted only with the last accepted scan made on the way as a reference too
+  // (ReconstructionConfig::drive_reference_m).
+  bool drive_reference = false;
   std::size_t masked = 0;             // points removed as movers
   Plan plan;                          // the chosen position (plan.decision: how)
   std::vector<Eigen::Vector2d> path;  // to it, from the registered position
@@ -149,6 +157,7 @@ struct Localisation {
   bool registered = false;                // accepted: the next guesses chain from `pose`
   bool within_bounds = false;
   bool relocalised = false;
+  bool drive_reference = false;
   registration::OdometryBounds drift{0, 0, 0, 0}, plausible{0, 0, 0, 0};  // as ReconstructionStep's
 };
 
@@ -186,14 +195,26 @@ class Reconstruction {
   // If accepted, its drift (its references' least plus `fit`), and the bounds it was judged by.
   struct Registered {
     registration::PairResult result;
-    bool accepted = false, within_bounds = false, relocalised = false;
+    bool accepted = false, within_bounds = false, relocalised = false, drive_reference = false;
     registration::OdometryBounds drift{0, 0, 0, 0}, plausible{0, 0, 0, 0};
   };
+  // The last scan made on the way that was accepted, in the model's frame, and its drift.
+  struct DriveReference {
+    Cloud cloud;
+    registration::OdometryBounds drift;
+  };
+  std::optional<DriveReference> last_drive_;
   // `scan` (odometry frame) registered from `guess` after `driven_m` metres since the anchor;
   // `fit`: how far off its kind of fit may be (ReconstructionConfig::stop_fit_bounds,
   // drive_fit_bounds).
   Registered register_scan(const Cloud& scan, const Eigen::Isometry3d& guess, double driven_m,
                            const registration::OdometryBounds& fit);
+  // One attempt: `in_guess` (the scan at `guess`) against `reference`, the clouds whose drifts
+  // are `drifts`.
+  Registered register_against(const Cloud& reference,
+                              const std::vector<registration::OdometryBounds>& drifts,
+                              const Cloud& in_guess, const Eigen::Isometry3d& guess,
+                              double driven_m, const registration::OdometryBounds& fit) const;
   // The odometry's polyline through `scan`'s track (its origin without one), extending
   // odometry_path_m_.
   void follow_odometry(const Cloud& scan);
