@@ -244,6 +244,11 @@ Reconstruction::Registered Reconstruction::register_against(
   // Coarse to fine: thinned scans within `bounds` first, then every selected point within tight
   // bounds about the coarse result.
   const auto two_passes = [&](const registration::OdometryBounds& bounds) {
+    if (config_.coarse_voxel_m <= 0.0) {  // one pass, every selected point within `bounds`
+      registration::PairConfig one = config_.registration;
+      one.bounds = bounds;
+      return registration::register_pair(reference, in_guess, one);
+    }
     registration::PairConfig coarse = config_.registration;
     coarse.bounds = bounds;
     coarse.selection.voxel_m = std::max(coarse.selection.voxel_m, config_.coarse_voxel_m);

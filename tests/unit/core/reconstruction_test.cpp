@@ -242,6 +242,26 @@ TEST(Reconstruction, AFitTheOdometryCannotExplainNeedsManyPairs) {
   EXPECT_FALSE(turned.within_bounds);
 }
 
+// One pass (the default) or a coarse pass on 25 cm cubes first: either corrects a stop's guess
+// 8.5 cm and 1.2 deg off in the room.
+TEST(Reconstruction, OnePassOrCoarseToFineRegistersAStop) {
+  for (const double coarse : {0.0, 0.25}) {
+    ReconstructionConfig config;
+    config.grid_min = {-2, -2};
+    config.grid_max = {12, 10};
+    config.coarse_voxel_m = coarse;
+    Reconstruction loop(config);
+    const Eigen::Isometry3d error = planar(0.08, -0.03, 1.2 * kDeg) * planar(0, 0, 0).inverse();
+    ASSERT_FALSE(
+        loop.add_scan(odometry_scan(3.0, 4.0, 0.2, Eigen::Isometry3d::Identity(), 0.01, 1)).done);
+    const ReconstructionStep s1 = loop.add_scan(odometry_scan(4.5, 4.2, 0.3, error, 0.01, 2));
+    EXPECT_TRUE(s1.registered) << coarse;
+    const Eigen::Isometry3d err = planar(4.5, 4.2, 0.3).inverse() * s1.pose;
+    EXPECT_LT(err.translation().head<2>().norm(), 0.02) << coarse;
+    EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle(), 0.2 * kDeg) << coarse;
+  }
+}
+
 // Two rooms, a wall at x = 5 between them with a 1 m door at y = 3.5..4.5, scanned as the loop
 // gets it: from (x, y, yaw) in the odometry's frame, drifted by `world_error`.
 Cloud two_rooms_scan(double x, double y, double yaw, const Eigen::Isometry3d& world_error,

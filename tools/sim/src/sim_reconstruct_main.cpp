@@ -81,6 +81,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--model-scans", loop.model_scans, "scans registered against")
       ->capture_default_str();
+  app.add_option("--coarse-voxel", loop.coarse_voxel_m,
+                 "the coarse pass thins the reading to cubes of this edge (m; 0: one pass)")
+      ->capture_default_str();
   app.add_option("--drive-reference", loop.drive_reference_m,
                  "a refused scan is registered again with the last accepted scan made on the way "
                  "within this distance (m; 0: never)")

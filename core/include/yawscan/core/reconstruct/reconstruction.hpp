@@ -75,8 +75,13 @@ struct ReconstructionConfig {
   // up) by this per metre (horizontal, vertical, yaw, tilt; grown_bounds()); the wide search's
   // bounds are registration.bounds plus that.
   registration::OdometryBounds bounds_per_m{0.05, 0.0, 0.0175, 0.0};
-  double coarse_voxel_m = 0.25;  // the coarse pass's reading thinning (its model: half this)
-  registration::OdometryBounds fine_bounds{0.05, 0.02, 0.0175, 0.0087};  // the fine pass's
+  // A coarse pass first, the reading thinned to cubes of this edge (its model to half this), then
+  // the fine pass within fine_bounds about its result; 0: one pass, every selected point within
+  // the search's bounds. The coarse pass fits against a thinned model point to point (RMS 4-7 cm
+  // where right) and, on new ground, on a few hundred pairs: the office's scan on the way into N1
+  // was put 16 cm and 1 deg off by it and the fine pass settled there (BENCHMARKS.md, session 20).
+  double coarse_voxel_m = 0.0;
+  registration::OdometryBounds fine_bounds{0.05, 0.02, 0.0175, 0.0087};  // after a coarse pass
   // A registration is accepted within what the odometry's error model allows
   // (plausible_bounds()): the drift of the pose the guess chains from relative to the
   // scans it is fitted to, plus bounds_per_m per metre since, plus this margin. A pose's drift
