@@ -152,9 +152,11 @@ void Icp::set_model(const PointsView& model, std::span<const std::uint32_t> sele
   // surface's plane.
   model_facing_.assign(model_.size(), 0);
   model_cos_.assign(model_.size(), 1.0f);
+  model_view_.resize(model_.size());
   for (std::size_t k = 0; k < model_.size(); ++k) {
     Eigen::Vector3f& nrm = model_normal_[k];
     const Eigen::Vector3f to_scanner = views[model_source_[k]] - model_[k];
+    model_view_[k] = to_scanner;
     const float c = nrm.dot(to_scanner), len = to_scanner.norm();
     if (nrm.isZero() || !(std::abs(c) > float(config_.same_side_cos) * len)) continue;
     if (c < 0.0f) nrm = -nrm;
@@ -357,6 +359,11 @@ IcpResult Icp::align(const PointsView& reading, std::span<const std::uint32_t> s
         }
         if (mahalanobis_sq(p.info, e0) > float(config_.direction_gate)) {
           ++result.rejected_direction;
+          continue;
+        }
+        if (gate_side && config_.unknown_side_unpaired && !facing &&
+            model_view_[j].dot(tf * views[i] - m) < 0.0f) {
+          ++result.rejected_side;  // seen from the other side: no face of the same surface
           continue;
         }
         if (facing && model_normal_[j].dot(to_scanner) < -side_cos * to_scanner.norm()) {

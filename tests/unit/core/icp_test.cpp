@@ -303,10 +303,16 @@ TEST(Icp, NoisyPlanesHaveNormalsForTheSameSideGate) {
   EXPECT_TRUE(r.converged);
   EXPECT_LT(r.transform.translation().head<2>().norm(), 0.01)
       << r.transform.translation().transpose();
-  // The thickness ratio alone: pulled through the wall (the niche's end holds it, less strongly).
-  const IcpResult ratio_only = fit({.plane_noise_m = 0.0});
+  // The thickness ratio alone, pairing points without a side: pulled through the wall (the
+  // niche's end holds it, less strongly).
+  const IcpResult ratio_only = fit({.plane_noise_m = 0.0, .unknown_side_unpaired = false});
   EXPECT_LT(ratio_only.transform.translation().x(), -0.04)
       << ratio_only.transform.translation().transpose();
+  // Not where the scanners see a point without a side from opposite half-spaces.
+  const IcpResult ratio_held = fit({.plane_noise_m = 0.0});
+  EXPECT_LT(ratio_held.transform.translation().head<2>().norm(), 0.01)
+      << ratio_held.transform.translation().transpose();
+  EXPECT_GT(ratio_held.rejected_side, 0u);
 }
 
 // With the scanners' positions the intensity gate compares reflectivities: a wall (reflectivity

@@ -93,6 +93,13 @@ struct IcpConfig {
   // surface's plane (cosine to its normal) decides nothing.
   bool same_side = true;
   double same_side_cos = 0.05;
+  // With the same-side gate on, where the model's point has no side (no normal, or its own
+  // scanner saw it edge-on): no pair when the two scanners see it from opposite half-spaces. Near
+  // a door's jambs and along a wall seen edge-on such points paired, point to point, with the
+  // wall's other face: the office's first stop past S1's door turned 2.3 deg on them at RMS
+  // 1.6 cm (BENCHMARKS.md, session 20). Dropping every pair without a side instead lost the
+  // constraints a corridor's length and the 3DTK hall scans rest on.
+  bool unknown_side_unpaired = true;
 };
 
 // The odometry's error bounds around the guess (half-widths, treated as 3 sigma): the robot's
@@ -156,6 +163,7 @@ class Icp {
   std::vector<Eigen::Vector3f> model_normal_;  // zero where the surface is not planar
   std::vector<std::uint8_t> model_facing_;   // the normal faces its scanner (empty: views unknown)
   std::vector<float> model_cos_;             // ... at this cosine of incidence (1 where not facing)
+  std::vector<Eigen::Vector3f> model_view_;  // from the point to its scanner (views known)
   std::vector<std::uint32_t> model_source_;  // each model point's index in the view
   std::unique_ptr<Tree> tree_;
   // Per reading point, reused between calls: the odometry's prediction, the region radius and
