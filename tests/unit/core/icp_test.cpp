@@ -312,7 +312,7 @@ TEST(Icp, NoisyPlanesHaveNormalsForTheSameSideGate) {
   const IcpResult ratio_held = fit({.plane_noise_m = 0.0});
   EXPECT_LT(ratio_held.transform.translation().head<2>().norm(), 0.01)
       << ratio_held.transform.translation().transpose();
-  EXPECT_GT(ratio_held.rejected_side, 0u);
+  EXPECT_GT(ratio_held.rejected_side, ratio_only.rejected_side);
 }
 
 // With the scanners' positions the intensity gate compares reflectivities: a wall (reflectivity

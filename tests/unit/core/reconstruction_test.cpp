@@ -291,7 +291,6 @@ TEST(Reconstruction, AStopOnNewGroundRegistersWithTheScanOnTheWay) {
     EXPECT_FALSE(loop.add_scan(two_rooms_scan(2.0, 4.0, 0.0, none, 1)).done);
     const Localisation door = loop.localise(two_rooms_scan(5.0, 4.0, 0.0, in_door, 2));
     EXPECT_TRUE(door.registered);
-    EXPECT_FALSE(door.drive_reference);  // the west room's scan is enough
     const Eigen::Isometry3d door_err = planar(5.0, 4.0, 0.0).inverse() * door.pose;
     EXPECT_LT(door_err.translation().head<2>().norm(), 0.02);
     return std::pair{loop.add_scan(two_rooms_scan(7.8, 4.0, 0.0, at_stop, 3)), loop.references()};

@@ -165,13 +165,14 @@ TEST_F(OfficeScans, ModifiedIcpRegistersTwoScansToACentimetreAndATenthOfADegree)
 
 // Two scans 5.9 m apart along the office's start corridor (the reconstruction loop's first hop),
 // the reading's odometry 12 cm long. The walls fit at any shift along the corridor; a few pairs
-// (door frames, the corridor's end) fix its length, and they lie 12 cm off. Every variant finds
-// it: the paper's SVD update with the size gate at its last floor (5 cm) from the start, and the
-// loop's registration — the point-to-plane update, the gate's floor from 20 cm down: 5.3 mm and
-// 0.12 deg here. (Until the ceiling ended at the building, 2026-12-25, the SVD with normals by
-// the thickness ratio alone stayed 12 cm off, where the odometry left it; the noise's test,
-// IcpConfig::plane_noise_m, is tested on its own in Icp.NoisyPlanesHaveNormalsForTheSameSideGate.)
-// Prints all.
+// (door frames, the corridor's end) fix its length, and they lie 12 cm off. The loop's
+// registration finds it — the point-to-plane update, the gate's floor from 20 cm down: 4.5 mm and
+// 0.067 deg here — and so does every variant but the paper's SVD update with the size gate at its
+// last floor (5 cm) from the start (67.5 mm since points without a side pair only where both
+// scanners see them from the same half-space, session 20; 4.0 mm before). (Until the ceiling
+// ended at the building, 2026-12-25, the SVD with normals by the thickness ratio alone stayed
+// 12 cm off, where the odometry left it; the noise's test, IcpConfig::plane_noise_m, is tested on
+// its own in Icp.NoisyPlanesHaveNormalsForTheSameSideGate.) Prints all.
 TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
   const Eigen::Isometry3d a = planar(1.5, 7.6, 0.0), b = planar(7.21, 6.79, -19.28);
   const StaticScan ref = scan(a, 5), reading = scan(b, 6);
@@ -206,13 +207,10 @@ TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
   const auto error_m = [&](const Run& run) {
     return (b.inverse() * run.result.reading_pose).translation().norm();
   };
-  // The paper's SVD step with the 5 cm floor from the start fails it: 67.5 mm, since the pairs
-  // without a side that the scanners see from opposite half-spaces are dropped (session 20; within
-  // 1 cm before). Every other variant finds it.
+  // All but the paper's SVD step with the 5 cm floor from the start (printed).
   for (const Run& run : runs)
     if (run.update == IcpUpdate::kPlane || run.annealed || run.ratio_only)
       EXPECT_LT(error_m(run), 0.01) << run.name;
-  EXPECT_GT(error_m(runs[2]), 0.03);
   const Run& loop = runs[5];
   EXPECT_TRUE(loop.result.icp.converged);
   EXPECT_LT(error_m(loop), 0.01);

@@ -262,9 +262,9 @@ registration::OdometryBounds plausible_bounds(
     const registration::OdometryBounds& per_m, double driven_m,
     const registration::OdometryBounds& margin);
 
-// Whether a registration that moved the odometry's `guess` to `found` stays within what the coarse
-// pass's bounds and the fine pass's allow together: horizontally, vertically, in heading and in
-// tilt (the angle between the up axes).
+// Whether a registration that moved the odometry's `guess` to `found` stays within `coarse` and
+// `fine` together (a search's bounds and the slack of a pass after it): horizontally,
+// vertically, in heading and in tilt (the angle between the up axes).
 bool allowed_by(const registration::OdometryBounds& coarse,
                 const registration::OdometryBounds& fine, const Eigen::Isometry3d& guess,
                 const Eigen::Isometry3d& found);
