@@ -208,9 +208,11 @@ TEST_F(OfficeScans, TheLoopsRegistrationFindsACorridorsLength) {
     return (b.inverse() * run.result.reading_pose).translation().norm();
   };
   // All but the paper's SVD step with the 5 cm floor from the start (printed).
-  for (const Run& run : runs)
-    if (run.update == IcpUpdate::kPlane || run.annealed || run.ratio_only)
+  for (const Run& run : runs) {
+    if (run.update == IcpUpdate::kPlane || run.annealed || run.ratio_only) {
       EXPECT_LT(error_m(run), 0.01) << run.name;
+    }
+  }
   const Run& loop = runs[5];
   EXPECT_TRUE(loop.result.icp.converged);
   EXPECT_LT(error_m(loop), 0.01);
