@@ -243,7 +243,7 @@ Reconstruction::Registered Reconstruction::register_against(
   const registration::OdometryBounds relative = relative_drift(anchor_drift_, drifts);
   // Coarse to fine: thinned scans within `bounds` first, then every selected point within tight
   // bounds about the coarse result.
-  const auto two_passes = [&](const registration::OdometryBounds& bounds) {
+  const auto fit_within = [&](const registration::OdometryBounds& bounds) {
     if (config_.coarse_voxel_m <= 0.0) {  // one pass, every selected point within `bounds`
       registration::PairConfig one = config_.registration;
       one.bounds = bounds;
@@ -272,7 +272,7 @@ Reconstruction::Registered Reconstruction::register_against(
   // references.
   const registration::OdometryBounds search =
       plus(grown_bounds(config_.registration.bounds, config_.bounds_per_m, driven_m), relative);
-  out.result = two_passes(search);
+  out.result = fit_within(search);
   out.within_bounds = plausible(out.result);
   out.accepted = out.within_bounds && fits(out.result, config_.min_correspondences);
   if (!out.within_bounds) {
@@ -281,7 +281,7 @@ Reconstruction::Registered Reconstruction::register_against(
     // wrong. The best fit the model allows stands if it is good; only if none is (the search
     // within the bounds may leave them too) is the found one taken, on many pairs and fitting
     // better (relocalised).
-    const registration::PairResult near = two_passes(out.plausible);
+    const registration::PairResult near = fit_within(out.plausible);
     const bool near_within = plausible(near);
     if (near_within && fits(near, config_.min_correspondences)) {
       out.result = near;

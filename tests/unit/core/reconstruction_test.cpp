@@ -69,13 +69,22 @@ TEST(ReconstructionBounds, ARegistrationFurtherThanTheyAllowIsRefused) {
   EXPECT_FALSE(allowed_by(coarse, fine, guess, tilted(-2.6)));
 }
 
-// A room scan from (x, y, yaw) as the loop gets it: in the odometry's frame, `odometry_error`
-// (base frame) off the truth, the scanner 0.8 m above the base, range noise `sigma_m`.
-Cloud odometry_scan(double x, double y, double yaw, const Eigen::Isometry3d& odometry_error,
-                    double sigma_m, std::uint32_t seed) {
-  Cloud c = test::scan_room(ScanPattern::kYawing, x, y, yaw, 7, 1'000'000'000, sigma_m, seed);
+// A scene's scan from (x, y, yaw) with the scanner 0.8 m above the base, its origin the base's
+// pose, range noise `sigma_m`.
+Cloud mounted_scan(const test::Scene& scene, double x, double y, double yaw, double sigma_m,
+                   std::uint32_t seed) {
+  Cloud c =
+      test::scan_scene(scene, ScanPattern::kYawing, x, y, yaw, 7, 1'000'000'000, sigma_m, seed);
   c.mount.drive_in_base.translation() = Eigen::Vector3d(0, 0, 0.8);
   c.origin = c.track.front();
+  return c;
+}
+
+// A room scan from (x, y, yaw) as the loop gets it: in the odometry's frame, `odometry_error`
+// (base frame) off the truth.
+Cloud odometry_scan(double x, double y, double yaw, const Eigen::Isometry3d& odometry_error,
+                    double sigma_m, std::uint32_t seed) {
+  const Cloud c = mounted_scan(test::Scene{}, x, y, yaw, sigma_m, seed);
   const Eigen::Isometry3d truth = c.origin.isometry();
   return transformed(c, truth * odometry_error * truth.inverse());
 }
@@ -268,10 +277,7 @@ Cloud two_rooms_scan(double x, double y, double yaw, const Eigen::Isometry3d& wo
                      std::uint32_t seed) {
   test::Scene scene;
   scene.boxes = {test::kTable, {{4.9, 0, 0}, {5.1, 3.5, 3}}, {{4.9, 4.5, 0}, {5.1, 8, 3}}};
-  Cloud c = test::scan_scene(scene, ScanPattern::kYawing, x, y, yaw, 7, 1'000'000'000, 0.01, seed);
-  c.mount.drive_in_base.translation() = Eigen::Vector3d(0, 0, 0.8);
-  c.origin = c.track.front();
-  return transformed(c, world_error);
+  return transformed(mounted_scan(scene, x, y, yaw, 0.01, seed), world_error);
 }
 
 // Through a door the stops' scans overlap a new room little: against them the stop there is
