@@ -276,12 +276,16 @@ std::pair<double, double> BaseModel::read_incline() {
 }
 
 std::optional<double> BaseModel::read_sonar(int i, core::MonoTime now) const {
-  const double a = 2.0 * std::numbers::pi * i / std::max(config_.sonars, 1);
-  const Eigen::Isometry3d t = base_transform(pose_);
+  return cast_sonar(config_, base_transform(pose_), i, now);
+}
+
+std::optional<double> cast_sonar(const BaseSimConfig& config, const Eigen::Isometry3d& t, int i,
+                                 core::MonoTime now) {
+  const double a = 2.0 * std::numbers::pi * i / std::max(config.sonars, 1);
   const Eigen::Vector3d origin =
-      t * Eigen::Vector3d(config_.sonar_rim_m * std::cos(a), config_.sonar_rim_m * std::sin(a),
-                          config_.sonar_height_m);
-  const double cone = config_.sonar_cone_rad;
+      t * Eigen::Vector3d(config.sonar_rim_m * std::cos(a), config.sonar_rim_m * std::sin(a),
+                          config.sonar_height_m);
+  const double cone = config.sonar_cone_rad;
   const std::array<std::array<double, 2>, 5> rays{
       {{0, 0}, {cone, 0}, {-cone, 0}, {0, cone}, {0, -cone}}};  // across, up
   std::optional<double> best;
@@ -290,15 +294,15 @@ std::optional<double> BaseModel::read_sonar(int i, core::MonoTime now) const {
                                std::cos(up) * std::sin(a + across), std::sin(up));
     const Eigen::Vector3d dir = t.linear() * body;
     std::optional<double> r;
-    if (config_.sonar_range) {
-      r = config_.sonar_range(origin, dir, config_.sonar_max_range_m, now);
+    if (config.sonar_range) {
+      r = config.sonar_range(origin, dir, config.sonar_max_range_m, now);
     } else {
       const double horizontal = std::hypot(dir.x(), dir.y());
       if (horizontal > 1e-9) {
         const double d = range_to_box(origin.x(), origin.y(), std::atan2(dir.y(), dir.x()),
-                                      config_.room_half_x_m, config_.room_half_y_m) /
+                                      config.room_half_x_m, config.room_half_y_m) /
                          horizontal;
-        if (d <= config_.sonar_max_range_m) r = d;
+        if (d <= config.sonar_max_range_m) r = d;
       }
     }
     if (r && (!best || *r < *best)) best = r;

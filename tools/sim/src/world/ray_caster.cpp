@@ -404,7 +404,11 @@ void RayCaster::test_people(const Vector3d& o, const Vector3d& d, double time_s,
                 object_id(ObjectKind::kPerson, w.index)};
     double t = 0.0;
     int part = 0;
-    if (hit_cylinder(c.start, c.axis, c.length_m, c.radius_m, o, d, best.t, t, part) &&
+    // A ray from inside the person (a sensor they walked into) is stopped where it starts.
+    const double up = o.z() - c.start.z();
+    const bool inside =
+        (xy - o.head<2>()).squaredNorm() < p.radius_m * p.radius_m && up >= 0.0 && up <= p.height_m;
+    if ((inside || hit_cylinder(c.start, c.axis, c.length_m, c.radius_m, o, d, best.t, t, part)) &&
         (t < best.t || best.kind < 0)) {
       best.t = t;
       best.kind = 2;

@@ -122,6 +122,12 @@ struct OdometryErrorRecord {
 // The CSV header line (with '\n') and one row per record.
 std::string odometry_errors_csv(const std::vector<OdometryErrorRecord>& records);
 
+// Sonar `i`'s range (none: no echo) from the rim of the base at `world_from_base` along its
+// axis: the nearest of five rays over its cone (config.sonar_range, else the rectangular room).
+std::optional<double> cast_sonar(const BaseSimConfig& config,
+                                 const Eigen::Isometry3d& world_from_base, int i,
+                                 core::MonoTime now);
+
 class BaseModel {
  public:
   struct Odometry {

@@ -1,6 +1,8 @@
 // Ray casting in a World: a bounding volume hierarchy (binned SAH) over the static triangles of
 // tessellate() and the analytic cylinders, plus the people as vertical cylinders that move with
-// the simulated time. Const and thread-safe after construction; a cast allocates nothing.
+// the simulated time (a ray starting inside one hits them at range 0: the simulated people walk
+// into the robot and its sensors). Const and thread-safe after construction; a cast allocates
+// nothing.
 #pragma once
 
 #include <Eigen/Core>
