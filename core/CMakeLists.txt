@@ -13,5 +13,6 @@ yawscan_library(yawscan_core
           src/registration/scan_pair.cpp src/reconstruct/hex_map.cpp
           src/reconstruct/next_position.cpp src/reconstruct/motion_grid.cpp
           src/reconstruct/reconstruction.cpp
+          src/reconstruct/path_follower.cpp
   PUBLIC_DEPS Eigen3::Eigen tl::expected
   PRIVATE_DEPS nanoflann::nanoflann)

@@ -9,6 +9,7 @@ yawscan_test(core_unit_tests
           core/line_slam_test.cpp core/point_selection_test.cpp core/icp_test.cpp
           core/pose_text_test.cpp core/dynamic_mask_test.cpp core/hex_map_test.cpp
           core/next_position_test.cpp core/motion_grid_test.cpp core/reconstruction_test.cpp
+          core/path_follower_test.cpp
   LIBS yawscan_core LABEL unit)
 if(NOT YAWSCAN_CORE_ONLY)
   yawscan_test(drivers_unit_tests

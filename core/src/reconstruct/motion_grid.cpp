@@ -62,6 +62,24 @@ void MotionGrid::mark_free(const Eigen::Vector2d& p, double radius_m) {
     }
 }
 
+MotionGrid MotionGrid::with_obstacles(const std::vector<Eigen::Vector2d>& points,
+                                      double radius_m) const {
+  MotionGrid g = *this;
+  const int r = int(std::ceil(radius_m / cell_m_));
+  for (const Eigen::Vector2d& p : points) {
+    const int c = cell_of(p);
+    if (c < 0) continue;
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        const int x = c % width_ + dx, y = c / width_ + dy;
+        if (x < 0 || y < 0 || x >= width_ || y >= height_) continue;
+        const int cell = y * width_ + x;
+        if ((centre(cell) - p).norm() <= radius_m) g.cells_[std::size_t(cell)] = GridCell::kBlocked;
+      }
+  }
+  return g;
+}
+
 void MotionGrid::set_driven(int cell) {
   cells_[std::size_t(cell)] = GridCell::kFree;
   driven_[std::size_t(cell)] = 1;

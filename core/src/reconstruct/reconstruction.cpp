@@ -449,4 +449,38 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   return step;
 }
 
+std::optional<std::vector<Eigen::Vector2d>> Reconstruction::replan(
+    const Eigen::Vector2d& from, std::size_t reached,
+    const std::vector<Eigen::Vector2d>& obstacles) {
+  if (driving_.empty()) return std::nullopt;
+  const Eigen::Vector2d goal = driving_.back();
+  // Round each echo by obstacle_radius_m, but never over the cell the robot stands in (an echo
+  // the grid let it come closer to than that: a corner it cut).
+  MotionGrid grid = grid_;
+  for (const Eigen::Vector2d& p : obstacles) {
+    const double r = std::min(config_.obstacle_radius_m, (p - from).norm() - grid_.cell_m());
+    if (r > 0.0) grid = grid.with_obstacles({p}, r);
+  }
+  auto path = grid.path(from, goal, config_.path);
+  if (!path) {
+    abandon_leg(from, reached);
+    return std::nullopt;
+  }
+  // What was driven: the waypoints passed, then to here; then the way round.
+  driving_.resize(std::min(reached, driving_.size()));
+  driving_.push_back(from);
+  driving_.insert(driving_.end(), path->begin() + 1, path->end());
+  return path;
+}
+
+void Reconstruction::abandon_leg(const Eigen::Vector2d& from, std::size_t reached) {
+  if (!driving_.empty()) {
+    const Eigen::Vector2d goal = driving_.back();
+    topology_.reject(goal);
+    visited_.push_back(goal);
+  }
+  driving_.resize(std::min(reached, driving_.size()));
+  driving_.push_back(from);
+}
+
 }  // namespace yawscan::core::reconstruct

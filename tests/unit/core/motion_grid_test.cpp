@@ -1,12 +1,13 @@
 // The mobility grid (core/reconstruct/motion_grid.hpp): hexahedral maps merged (blocked wins,
 // movable over possibly movable over unseen), A* around a wall through its gap with straightened
 // waypoints on free cells, no path into an enclosed space, a blocked goal reached within the
-// tolerance, path lengths round the wall, the nearest frontier by path length, and the robot's own
-// track kept free.
+// tolerance, path lengths round the wall, a plan round the sonar's obstacles, the nearest frontier
+// by path length, and the robot's own track kept free.
 #include "yawscan/core/reconstruct/motion_grid.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace yawscan::core::reconstruct {
@@ -116,6 +117,31 @@ TEST(MotionGrid, PathLengthsGoRoundTheWallAndEndBesideABlockedGoal) {
   EXPECT_GT(island, 2.0 * std::hypot(3.0, 6.0) + 0.25);  // round the wall, as behind it
   EXPECT_LT(island, 1.2 * 2.0 * std::hypot(3.5, 6.5) + 0.35);
   EXPECT_TRUE(g.path({2.0, 2.0}, {8.75, 2.05}));
+}
+
+// What the sonar saw in the way, for one plan: a path round it where there is room, none where it
+// fills the gap; the grid itself unchanged.
+TEST(MotionGrid, PlansRoundObstaclesForOnePlan) {
+  MotionGrid g({0, 0}, {10, 10}, 0.1);
+  g.merge(walled_map());
+  const auto direct = g.path({2.0, 2.0}, {2.0, 6.0});
+  ASSERT_TRUE(direct);
+  ASSERT_EQ(direct->size(), 2u);  // a straight line up the open side
+  const MotionGrid round = g.with_obstacles({{2.0, 4.0}}, 0.4);
+  const int at = round.cell_of({2.0, 4.0});
+  EXPECT_EQ(round.at(at % round.width(), at / round.width()), GridCell::kBlocked);
+  EXPECT_EQ(g.at(at % g.width(), at / g.width()), GridCell::kFree);
+  const auto detour = round.path({2.0, 2.0}, {2.0, 6.0});
+  ASSERT_TRUE(detour);
+  EXPECT_GT(detour->size(), 2u);
+  for (std::size_t i = 0; i + 1 < detour->size(); ++i) {  // every leg clear of the obstacle
+    const Eigen::Vector2d a = (*detour)[i], b = (*detour)[i + 1], o(2.0, 4.0);
+    const double s = std::clamp((o - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    EXPECT_GT((a + s * (b - a) - o).norm(), 0.4 - 0.1) << i;
+  }
+  // Someone standing in the wall's gap: no way to the other side.
+  EXPECT_TRUE(g.path({2.0, 8.5}, {7.0, 8.5}));
+  EXPECT_FALSE(g.with_obstacles({{5.0, 8.5}}, 0.55).path({2.0, 8.5}, {7.0, 8.5}));
 }
 
 TEST(MotionGrid, FindsTheNearestFrontierByPathLength) {

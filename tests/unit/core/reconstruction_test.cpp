@@ -2,13 +2,16 @@
 // with the path driven and the drift between the anchor and the references, and a registered pose
 // further from the odometry's guess than they allow is refused; a refused scan is no reference for
 // the next; a long path is driven a leg at a time; a scan made on the way, once registered, is
-// where the next guess chains from, and a reference for a stop refused on new ground. The loop
+// where the next guess chains from, and a reference for a stop refused on new ground; the robot
+// plans round what the sonar saw in its way, or gives the target up. The loop
 // itself runs on the simulated robot:
 // tests/unit/sim/reconstruct_run_test.cpp.
 #include "yawscan/core/reconstruct/reconstruction.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "synthetic_room.hpp"
@@ -322,6 +325,42 @@ TEST(Reconstruction, AStopOnNewGroundRegistersWithTheScanOnTheWay) {
   // Its drift is the scan on the way's plus its own fit's.
   EXPECT_DOUBLE_EQ(step.drift.horizontal_m,
                    config.drive_fit_bounds.horizontal_m + config.stop_fit_bounds.horizontal_m);
+}
+
+// The sonar stopped the robot on its way: replan() goes round what it saw to the same end, and the
+// track the next scan marks free is what was driven; abandon_leg() drops the target for good.
+TEST(Reconstruction, TheRobotPlansRoundWhatTheSonarSawOrGivesTheTargetUp) {
+  ReconstructionConfig config;
+  config.grid_min = {-2, -2};
+  config.grid_max = {12, 10};
+  const Eigen::Isometry3d none = Eigen::Isometry3d::Identity();
+  Reconstruction loop(config);
+  const ReconstructionStep s0 = loop.add_scan(odometry_scan(3.0, 4.0, 0.2, none, 0.01, 1));
+  ASSERT_FALSE(s0.done);
+  ASSERT_GE(s0.path.size(), 2u);
+  const Eigen::Vector2d a = s0.path[0], b = s0.path[1], end = s0.path.back();
+  ASSERT_GT((b - a).norm(), 1.5);
+  // Stopped 0.5 m along the first leg, a person 0.6 m ahead on it.
+  const Eigen::Vector2d u = (b - a).normalized();
+  const Eigen::Vector2d from = a + 0.5 * u, person = from + 0.6 * u;
+  const auto round = loop.replan(from, 1, {person});
+  ASSERT_TRUE(round);
+  EXPECT_EQ(round->front(), from);
+  EXPECT_LE((round->back() - end).norm(), config.path.goal_tolerance_m);
+  EXPECT_GT(round->size(), 2u);
+  for (std::size_t i = 0; i + 1 < round->size(); ++i) {
+    const Eigen::Vector2d p = (*round)[i], q = (*round)[i + 1];
+    const double t = std::clamp((person - p).dot(q - p) / (q - p).squaredNorm(), 0.0, 1.0);
+    EXPECT_GT((p + t * (q - p) - person).norm(), config.obstacle_radius_m - 0.1) << i;
+  }
+  // An echo the robot stands closer to than obstacle_radius_m does not wall it in.
+  EXPECT_TRUE(loop.replan(from, 1, {from + 0.25 * u}));
+  // Given up: the next scan, from where the robot stands, plans elsewhere.
+  loop.abandon_leg(from, 1);
+  const ReconstructionStep s1 =
+      loop.add_scan(odometry_scan(from.x(), from.y(), std::atan2(u.y(), u.x()), none, 0.01, 2));
+  ASSERT_FALSE(s1.done);
+  EXPECT_GT((s1.plan.target - s0.plan.target).norm(), config.planner.repeat_radius_m);
 }
 
 }  // namespace

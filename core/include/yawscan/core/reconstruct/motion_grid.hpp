@@ -42,6 +42,10 @@ class MotionGrid {
   // The robot's centre drove from a to b: the cells it crossed (4-connected) are free for good.
   void mark_track(const Eigen::Vector2d& a, const Eigen::Vector2d& b);
 
+  // A copy with every cell within radius_m of `points` blocked: what the sonar saw in the way,
+  // for planning round it once (people move on; the grid itself keeps what the scans say).
+  MotionGrid with_obstacles(const std::vector<Eigen::Vector2d>& points, double radius_m) const;
+
   // Waypoints from `from` to `to` (both included; straightened where the line between two
   // waypoints stays on free cells), or none when no path exists. The path ends at the goal or at
   // the first free cell within goal_tolerance_m of it; it crosses free cells only and enters the

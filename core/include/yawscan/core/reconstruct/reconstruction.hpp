@@ -114,6 +114,9 @@ struct ReconstructionConfig {
   // never). New ground overlaps the stops little: one refused stop past a door left every later
   // scan there with nothing to fit (BENCHMARKS.md, session 20).
   double drive_reference_m = 6.0;
+  // replan(): the robot's centre keeps this far from what the sonar saw in the way (its radius
+  // and a cell: the echo is the near side of a person or a leg).
+  double obstacle_radius_m = 0.4;
 };
 
 // Why a step ended the loop.
@@ -178,6 +181,16 @@ class Reconstruction {
   // the accepted scans as add_scan() does, its pose, if accepted, is where the next guess chains
   // from. Neither kept in the model nor mapped.
   Localisation localise(const Cloud& scan);
+  // The sonar stopped the robot on the last step's path at `from` (the registered frame), with
+  // `reached` of its waypoints passed (PathFollower::next_waypoint()): a path from there to the
+  // same end round `obstacles` (ReconstructionConfig::obstacle_radius_m), or none — then the leg
+  // is abandoned (below). The track the next add_scan() marks free is what was driven.
+  std::optional<std::vector<Eigen::Vector2d>> replan(const Eigen::Vector2d& from,
+                                                     std::size_t reached,
+                                                     const std::vector<Eigen::Vector2d>& obstacles);
+  // The robot gives up the last step's path at `from` (as replan()'s): its target is never
+  // proposed again, and the robot scans where it stands.
+  void abandon_leg(const Eigen::Vector2d& from, std::size_t reached);
 
   const std::vector<Cloud>& model() const { return model_; }  // registered, masked
   const std::vector<Eigen::Isometry3d>& poses() const { return poses_; }
