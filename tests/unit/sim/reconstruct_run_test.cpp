@@ -78,6 +78,50 @@ TEST(ReconstructRun, TheFrontierBaselineRunsBehindTheSameLoop) {
   expect_inside_and_registered(r);
 }
 
+// After the robot's first scan a person walks towards it along its first leg, from behind the
+// wall where the scan did not see them, and back and forth along it: the base's sonar stops the
+// robot, which waits and plans round them, and the person never stands in its way while it
+// drives; with no sonar the robot drives into them. The same first plan either way.
+ReconstructRun run_box_crossed(int sonars, const std::vector<Eigen::Vector2d>& leg) {
+  auto w = world::load_named_world("box");
+  if (!w) {
+    ADD_FAILURE() << w.error().message;
+    return {};
+  }
+  ReconstructRunConfig run;
+  run.base.sonars = sonars;
+  const Eigen::Vector2d a = leg[0], b = leg[1], along = (b - a).normalized();
+  world::Person p;
+  p.path = {b + 1.2 * along, a + 0.3 * (b - a)};  // from beyond the wall to a third of the way
+  p.speed_m_s = 0.3;
+  p.start_s = scan_duration_s(run.scan);
+  w->people.push_back(p);
+  const world::RayCaster caster(*w);
+  core::reconstruct::ReconstructionConfig config;
+  config.grid_min = {-2, -2};
+  config.grid_max = {6, 5};
+  match_scan(config.hex_map, run.scan);
+  core::reconstruct::Reconstruction loop(config);
+  return run_reconstruction(caster, loop, run);
+}
+
+TEST(ReconstructRun, TheSonarStopsTheRobotForAPersonInItsWay) {
+  const ReconstructRun plain = run_box(core::reconstruct::Strategy::kPaper);
+  ASSERT_GE(plain.scans.size(), 2u);
+  const std::vector<Eigen::Vector2d> leg = plain.scans[0].step.path;
+  ASSERT_GE(leg.size(), 2u);
+  const ReconstructRun with = run_box_crossed(8, leg), without = run_box_crossed(0, leg);
+  ASSERT_GE(with.scans.size(), 2u);
+  EXPECT_EQ(with.scans[0].step.path, leg);
+  EXPECT_GE(with.sonar_stops, 1);
+  EXPECT_GT(with.blocked_s, 0.0);
+  EXPECT_EQ(without.sonar_stops, 0);
+  EXPECT_GT(with.closest_person_m, 0.25 + 0.3);  // their radius and the robot's
+  EXPECT_LT(without.closest_person_m, 0.25 + 0.3);
+  EXPECT_TRUE(with.stopped_by_itself);
+  expect_inside_and_registered(with);
+}
+
 // The loop's scans: the LMS's fan at 0.5 deg, interlaced over two mirror revolutions (37.5 lines
 // per second), a line every 0.5 deg of the drive; the hexahedral map expects their density.
 TEST(ReconstructRun, TheLoopScansAtHalfADegreeAtTheInterlacedRate) {

@@ -259,6 +259,14 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
           {"stop_reason", core::reconstruct::to_string(run.stop_reason)},
           {"open_trees_left", loop.topology().open_trees()},
           {"drive_scans", run.drive_scans},
+          {"sonar",
+           {{"stops", run.sonar_stops},
+            {"blocked_s", run.blocked_s},
+            {"replans", run.replans},
+            {"legs_cut", run.legs_cut},
+            {"closest_person_m", std::isfinite(run.closest_person_m)
+                                     ? nlohmann::json(run.closest_person_m)
+                                     : nlohmann::json(nullptr)}}},
           {"per_scan", scans},
           {"localisations", localisations}};
 }

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+
+#include "yawscan/drivers/can/base_frames.hpp"
 
 namespace yawscan::sim {
 
@@ -19,10 +22,37 @@ struct Pose2 {
   double x = 0, y = 0, yaw = 0;
 };
 
-// A waypoint a correction leaves this close is reached.
-constexpr double kReaimTolerance_m = 0.1;
-
 double yaw_of(const Eigen::Isometry3d& t) { return std::atan2(t.linear()(1, 0), t.linear()(0, 0)); }
+
+// The sonar ring's ranges at `pose` and time `t_s` as the base sends them (SonarFrames, three
+// ranges each, mm; kNoEcho where none) and the daemon decodes them (m; NaN: no echo).
+std::vector<double> sonar_ranges(const BaseSimConfig& base, const Eigen::Isometry3d& pose,
+                                 double t_s, std::uint8_t& seq) {
+  namespace can = drivers::can;
+  const core::MonoTime now = core::mono_from_ns(std::int64_t(std::llround(t_s * 1e9)));
+  std::vector<double> ranges(std::size_t(std::max(base.sonars, 0)),
+                             std::numeric_limits<double>::quiet_NaN());
+  for (int first = 0; first < base.sonars; first += int(can::SonarFrame::kPerFrame)) {
+    can::SonarFrame f;
+    f.first = std::uint8_t(first);
+    for (std::size_t k = 0; k < can::SonarFrame::kPerFrame; ++k) {
+      const int i = first + int(k);
+      const std::optional<double> r =
+          i < base.sonars ? cast_sonar(base, pose, i, now) : std::nullopt;
+      f.ranges_mm[k] = r ? std::uint16_t(std::clamp(std::lround(*r * 1000.0), 0L, 65534L))
+                         : can::SonarFrame::kNoEcho;
+    }
+    f.seq = seq++;
+    const auto got = can::decode_sonar(can::encode(f, base.sonar_id));
+    if (!got) continue;
+    for (std::size_t k = 0; k < can::SonarFrame::kPerFrame; ++k) {
+      const std::size_t i = std::size_t(got->first) + k;
+      if (i < ranges.size() && got->ranges_mm[k] != can::SonarFrame::kNoEcho)
+        ranges[i] = got->ranges_mm[k] * 1e-3;
+    }
+  }
+  return ranges;
+}
 
 // What the assembler makes of a scan made while driving: each line placed by the odometry's pose
 // for its time (`odometry[l]`) instead of the true one it was cast from (`truth[l]`).
@@ -85,6 +115,18 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
   Pose2 truth{w.start.x(), w.start.y(), w.start.z()}, odom = truth;
   ReconstructRun run;
   double t = 0.0;
+  // The base's sonar ring, cast in the world (its people where they are at the time).
+  BaseSimConfig base = config.base;
+  base.sonar_rim_m =
+      loop.config().hex_map.robot_radius_m;  // on the rim of the robot the grid plans
+  base.sonar_range = [&caster](const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_m,
+                               core::MonoTime at) -> std::optional<double> {
+    const auto hit = caster.cast(o, d, max_m, core::to_seconds(at.time_since_epoch()));
+    return hit ? std::optional<double>(hit->range_m) : std::nullopt;
+  };
+  std::vector<double> sonar;  // the latest ranges, as decoded from the base's frames
+  double sonar_due = 0.0;
+  std::uint8_t sonar_seq = 0, command_seq = 0;
   for (std::uint32_t k = 0;; ++k) {
     const double z = w.floor_z({truth.x, truth.y});
     const Eigen::Isometry3d true_pose = planar(truth.x, truth.y, z, truth.yaw);
@@ -122,7 +164,7 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
     std::vector<Eigen::Isometry3d> line_truth, line_odom;
     double scan_start = t;
     // One line period of motion: `turn` (rad) on the spot or `forward` (m, as the odometry
-    // reads it); then the scanner's line. True when a scan finished meanwhile moved the belief.
+    // reads it); then the scanner's line, and a scan finished meanwhile may move the belief.
     const auto move = [&](double turn, double forward) {
       truth.yaw += turn;
       odom.yaw += turn;
@@ -134,13 +176,21 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
       odom.y += forward * std::sin(odom.yaw);
       run.path_m += driven;
       t += period;
+      // A person in the robot's way: ahead of it, within the width of both.
+      const Eigen::Vector2d u(std::cos(truth.yaw), std::sin(truth.yaw));
+      for (std::size_t i = 0; i < w.people.size() && forward > 0.0; ++i) {
+        const Eigen::Vector2d d = w.person_at(i, t) - Eigen::Vector2d(truth.x, truth.y);
+        const double across = std::abs(d.x() * u.y() - d.y() * u.x());
+        if (d.dot(u) > 0.0 && across < base.sonar_rim_m)
+          run.closest_person_m = std::min(run.closest_person_m, d.norm());
+      }
       const double line_t = t;  // the line measured where this period's motion ended
-      if (!config.scan_while_driving) return false;
+      if (!config.scan_while_driving) return;
       if (line_truth.empty()) scan_start = line_t;
       const double floor = w.floor_z({truth.x, truth.y});
       line_truth.push_back(planar(truth.x, truth.y, floor, truth.yaw));
       line_odom.push_back(planar(odom.x, odom.y, floor, odom.yaw));
-      if (int(line_truth.size()) < config.drive_scan.lines) return false;
+      if (int(line_truth.size()) < config.drive_scan.lines) return;
       // Seeded apart from the stops' scans.
       world::BeamModel drive_beams({},
                                    config.seed + 1000003u * (1u + std::uint32_t(run.drive_scans)));
@@ -154,36 +204,65 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
                               scan_start + double(middle) * period, loop.localise(placed)};
       line_truth.clear();
       line_odom.clear();
-      if (!made.localisation.tried) return false;
-      const bool corrected = made.localisation.registered;
-      if (corrected) correction = made.localisation.pose * made.odometry.inverse();
+      if (!made.localisation.tried) return;
+      if (made.localisation.registered)
+        correction = made.localisation.pose * made.odometry.inverse();
       run.localisations.push_back(std::move(made));
-      return corrected;
     };
-    const double turn_step = config.turn_rad_s * period, forward_step = config.speed_m_s * period;
-    for (std::size_t i = 1; i < path.size(); ++i) {
-      // After a correction the waypoint is aimed at again from the corrected belief, unless that
-      // leaves it within kReaimTolerance (rather than turning round for the last centimetres).
-      bool again = true;
-      for (double tolerance = 1e-6; again; tolerance = kReaimTolerance_m) {
-        again = false;
-        const Eigen::Isometry3d belief = correction * planar(odom.x, odom.y, 0.0, odom.yaw);
-        const Eigen::Vector2d d = path[i] - belief.translation().head<2>();
-        const double len = d.norm();
-        if (len < tolerance) break;
-        const double turn =
-            std::remainder(std::atan2(d.y(), d.x()) - yaw_of(belief), 2.0 * std::numbers::pi);
-        for (double left = turn; std::abs(left) > 1e-12 && !again;) {
-          const double a = std::clamp(left, -turn_step, turn_step);
-          left -= a;
-          again = move(a, 0.0);
-        }
-        for (double left = len; left > 1e-12 && !again;) {
-          const double f = std::min(left, forward_step);
-          left -= f;
-          again = move(0.0, f);
-        }
+    // The follower's commands, one per line period, over CAN to the base; the base's sonar
+    // frames back at its rate.
+    core::reconstruct::FollowerConfig fc = config.follower;
+    fc.period_s = period;
+    fc.max_speed_m_s = config.speed_m_s;
+    fc.max_turn_rad_s = config.turn_rad_s;
+    fc.sonars = base.sonars;
+    fc.sonar_rim_m = base.sonar_rim_m;
+    fc.half_width_m = base.sonar_rim_m - 0.5 * loop.config().hex_map.cell_m;
+    core::reconstruct::PathFollower follower(fc);
+    follower.follow(path);
+    double blocked_for = 0.0;
+    int replans = 0;
+    for (bool was_blocked = false;;) {
+      if (t >= sonar_due) {
+        sonar_due = t + 1.0 / config.base.sonar_hz;
+        sonar = sonar_ranges(
+            base, planar(truth.x, truth.y, w.floor_z({truth.x, truth.y}), truth.yaw), t, sonar_seq);
       }
+      const Eigen::Isometry3d belief = correction * planar(odom.x, odom.y, 0.0, odom.yaw);
+      const core::Pose2 at{belief.translation().x(), belief.translation().y(), yaw_of(belief)};
+      core::reconstruct::FollowCommand c = follower.command(at, sonar);
+      if (c.state == core::reconstruct::FollowState::kArrived) break;
+      const bool blocked = c.state == core::reconstruct::FollowState::kBlocked;
+      if (blocked && !was_blocked) ++run.sonar_stops;
+      was_blocked = blocked;
+      blocked_for = blocked ? blocked_for + period : 0.0;
+      if (blocked) run.blocked_s += period;
+      if (blocked && blocked_for >= config.wait_s) {
+        const Eigen::Vector2d from(at.x_m, at.y_m);
+        if (replans >= config.max_replans) loop.abandon_leg(from, follower.next_waypoint());
+        auto round = replans < config.max_replans
+                         ? loop.replan(from, follower.next_waypoint(), c.obstacles)
+                         : std::nullopt;
+        if (!round) {
+          ++run.legs_cut;
+          break;
+        }
+        ++replans;
+        ++run.replans;
+        follower.follow(std::move(*round));
+        blocked_for = 0.0;
+      }
+      const auto command = drivers::can::decode_velocity(drivers::can::encode(
+          drivers::can::VelocityCommand{std::int16_t(std::lround(c.v_m_s * 1000.0)),
+                                        std::int16_t(std::lround(c.omega_rad_s * 1000.0)),
+                                        command_seq++,
+                                        c.state == core::reconstruct::FollowState::kBlocked
+                                            ? std::uint8_t(0)
+                                            : drivers::can::VelocityCommand::kDrive},
+          config.base.command_id));
+      const bool drive = command && (command->flags & drivers::can::VelocityCommand::kDrive);
+      move(drive ? command->omega_mrad_s * 1e-3 * period : 0.0,
+           drive ? command->v_mm_s * 1e-3 * period : 0.0);
     }
   }
   run.time_s = t;

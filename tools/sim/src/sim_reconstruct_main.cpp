@@ -147,6 +147,9 @@ int main(int argc, char** argv) {
   nlohmann::json summary = {
       {"scans", run.scans.size()},
       {"drive_scans", run.drive_scans},
+      {"sonar_stops", run.sonar_stops},
+      {"replans", run.replans},
+      {"legs_cut", run.legs_cut},
       {"localisations_tried", run.localisations.size()},
       {"localisations_accepted", accepted},
       {"localisation_error_mean_m", accepted ? error_sum / double(accepted) : 0.0},

@@ -1,9 +1,14 @@
 // The reconstruction loop on the simulated robot, stop and scan (paper 000 §6.2): the robot
 // stands, takes a whole yawing scan (static_scan.hpp, the people walking on meanwhile), hands it
 // to core::reconstruct::Reconstruction in its odometry's frame, and drives the path it gets back
-// — turning on the spot towards each waypoint, then straight — with an odometry that drifts
-// (scale and heading error per metre, seeded), until the loop says done. The drive is simulated
-// line by line (the LMS's 75 Hz): the heading's error grows as the robot goes, and the turning
+// with velocity commands (core::reconstruct::PathFollower, from where the robot believes it is;
+// each a CAN VelocityCommand frame the simulated base decodes and executes) and an odometry that
+// drifts (scale and heading error per metre, seeded), until the loop says done. The base's sonar
+// ring (BaseSimConfig's, cast in the world with its people; SonarFrames at 10 Hz) stops the robot
+// for what stands in its way: it waits for a person to pass, then plans round the echoes
+// (Reconstruction::replan), and where no way round is left it scans where it stands. The drive
+// is simulated line by line (the LMS's 75 Hz; one command per line period): the heading's error
+// grows as the robot goes, and the turning
 // scanner makes a 1 deg scan every 4.8 s on the way, each line cast from the true pose of its
 // time and placed by the odometry's, which the loop's localise() registers; an accepted one
 // corrects where the robot believes it is, and the rest of the path is driven from there. Time
@@ -13,11 +18,14 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "yawscan/core/reconstruct/path_follower.hpp"
 #include "yawscan/core/reconstruct/reconstruction.hpp"
+#include "yawscan/sim/base_model.hpp"
 #include "yawscan/sim/static_scan.hpp"
 #include "yawscan/sim/world/ray_caster.hpp"
 
@@ -42,8 +50,12 @@ struct ReconstructRunConfig {
   StaticScanConfig scan = reconstruction_scan();  // mount, lines, beams (time_s set per scan)
   StaticScanConfig drive_scan = driving_scan();   // made on the way (time_s set per scan)
   bool scan_while_driving = true;                 // false: stop and scan alone
-  double speed_m_s = 0.3;
+  double speed_m_s = 0.3;  // the follower's top speeds (its period: a drive scan's line)
   double turn_rad_s = 0.5;
+  core::reconstruct::FollowerConfig follower;  // the rest of the follower's configuration
+  BaseSimConfig base;   // the sonar ring (on the rim: the loop's robot radius) and CAN ids
+  double wait_s = 3.0;  // blocked this long, the robot plans round what the sonar sees
+  int max_replans = 5;  // per leg; then it scans where it stands
   double odometry_scale_error = 0.02;      // distance driven reads this much long
   double odometry_yaw_error_rad_m = 0.01;  // heading error per metre driven
   std::uint32_t seed = 1;                  // the beams' noise
@@ -66,7 +78,15 @@ struct LocalisationRecord {
 struct ReconstructRun {
   std::vector<ScanRecord> scans;
   std::vector<LocalisationRecord> localisations;
-  int drive_scans = 0;             // made on the way, tried or not
+  int drive_scans = 0;     // made on the way, tried or not
+  int sonar_stops = 0;     // times the sonar stopped the robot
+  int replans = 0;         // paths planned round what it saw
+  int legs_cut = 0;        // legs ended where the robot stood (no way round)
+  double blocked_s = 0.0;  // standing for the sonar, in all
+  // The nearest a person's centre was to the robot's while it drove forward with them in its way
+  // (ahead, within the width of both; m; infinity: never). Standing, or from the side, the
+  // robot is walked into: the simulated people do not look.
+  double closest_person_m = std::numeric_limits<double>::infinity();
   double path_m = 0.0;             // driven, true
   double time_s = 0.0;             // simulated, to the last scan's end
   bool stopped_by_itself = false;  // the planner ran out of trees (frontiers)
