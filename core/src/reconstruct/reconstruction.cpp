@@ -438,6 +438,9 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
       step.plan = plan;
       step.path = truncated(*p, config_.max_leg_m);
       driving_ = step.path;
+      leg_start_ = 0;
+      leg_end_ = step.path.size() < p->size() ? step.path.back() : plan.target;
+      leg_target_ = plan.target;
       step.stop_reason = StopReason::kNone;
       return step;
     }
@@ -453,7 +456,6 @@ std::optional<std::vector<Eigen::Vector2d>> Reconstruction::replan(
     const Eigen::Vector2d& from, std::size_t reached,
     const std::vector<Eigen::Vector2d>& obstacles) {
   if (driving_.empty()) return std::nullopt;
-  const Eigen::Vector2d goal = driving_.back();
   // Round each echo by obstacle_radius_m, but never over the cell the robot stands in (an echo
   // the grid let it come closer to than that: a corner it cut).
   MotionGrid grid = grid_;
@@ -461,26 +463,27 @@ std::optional<std::vector<Eigen::Vector2d>> Reconstruction::replan(
     const double r = std::min(config_.obstacle_radius_m, (p - from).norm() - grid_.cell_m());
     if (r > 0.0) grid = grid.with_obstacles({p}, r);
   }
-  auto path = grid.path(from, goal, config_.path);
+  // To the step's goal (a path ends within goal_tolerance_m of its goal: aimed at the last
+  // path's end instead, replans would creep away from it).
+  auto path = grid.path(from, leg_end_, config_.path);
   if (!path) {
     abandon_leg(from, reached);
     return std::nullopt;
   }
-  // What was driven: the waypoints passed, then to here; then the way round.
-  driving_.resize(std::min(reached, driving_.size()));
-  driving_.push_back(from);
-  driving_.insert(driving_.end(), path->begin() + 1, path->end());
+  // What was driven: the current path's waypoints passed, then to here; then the way round.
+  driving_.resize(std::min(leg_start_ + reached, driving_.size()));
+  leg_start_ = driving_.size();
+  driving_.insert(driving_.end(), path->begin(), path->end());
   return path;
 }
 
 void Reconstruction::abandon_leg(const Eigen::Vector2d& from, std::size_t reached) {
-  if (!driving_.empty()) {
-    const Eigen::Vector2d goal = driving_.back();
-    topology_.reject(goal);
-    visited_.push_back(goal);
-  }
-  driving_.resize(std::min(reached, driving_.size()));
+  if (driving_.empty()) return;
+  topology_.reject(leg_target_);
+  visited_.push_back(leg_target_);
+  driving_.resize(std::min(leg_start_ + reached, driving_.size()));
   driving_.push_back(from);
+  leg_start_ = driving_.size() - 1;
 }
 
 }  // namespace yawscan::core::reconstruct

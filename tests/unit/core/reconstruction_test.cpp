@@ -346,7 +346,7 @@ TEST(Reconstruction, TheRobotPlansRoundWhatTheSonarSawOrGivesTheTargetUp) {
   const auto round = loop.replan(from, 1, {person});
   ASSERT_TRUE(round);
   EXPECT_EQ(round->front(), from);
-  EXPECT_LE((round->back() - end).norm(), config.path.goal_tolerance_m);
+  EXPECT_LE((round->back() - s0.plan.target).norm(), config.path.goal_tolerance_m + 1e-9);
   EXPECT_GT(round->size(), 2u);
   for (std::size_t i = 0; i + 1 < round->size(); ++i) {
     const Eigen::Vector2d p = (*round)[i], q = (*round)[i + 1];
@@ -355,6 +355,17 @@ TEST(Reconstruction, TheRobotPlansRoundWhatTheSonarSawOrGivesTheTargetUp) {
   }
   // An echo the robot stands closer to than obstacle_radius_m does not wall it in.
   EXPECT_TRUE(loop.replan(from, 1, {from + 0.25 * u}));
+  // Someone beside the goal: the way round still ends within the path's tolerance of the step's
+  // target; so does the next way, once they are gone (aimed at the last way's end instead, each
+  // replan could creep a tolerance further from it).
+  const double tolerance = config.path.goal_tolerance_m + 1e-9;
+  EXPECT_LE((end - s0.plan.target).norm(), tolerance);
+  const auto beside = loop.replan(from, 1, {s0.plan.target + 0.3 * u});
+  ASSERT_TRUE(beside);
+  EXPECT_LE((beside->back() - s0.plan.target).norm(), tolerance);
+  const auto gone = loop.replan(from, 1, {});
+  ASSERT_TRUE(gone);
+  EXPECT_LE((gone->back() - s0.plan.target).norm(), tolerance);
   // Given up: the next scan, from where the robot stands, plans elsewhere.
   loop.abandon_leg(from, 1);
   const ReconstructionStep s1 =

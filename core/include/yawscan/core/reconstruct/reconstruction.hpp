@@ -182,9 +182,10 @@ class Reconstruction {
   // from. Neither kept in the model nor mapped.
   Localisation localise(const Cloud& scan);
   // The sonar stopped the robot on the last step's path at `from` (the registered frame), with
-  // `reached` of its waypoints passed (PathFollower::next_waypoint()): a path from there to the
-  // same end round `obstacles` (ReconstructionConfig::obstacle_radius_m), or none — then the leg
-  // is abandoned (below). The track the next add_scan() marks free is what was driven.
+  // `reached` of the waypoints of the path it drives passed (the step's, or the last replan()'s;
+  // PathFollower::next_waypoint()): a path from there to the step's goal round `obstacles`
+  // (ReconstructionConfig::obstacle_radius_m), or none — then the leg is abandoned (below). The
+  // track the next add_scan() marks free is what was driven.
   std::optional<std::vector<Eigen::Vector2d>> replan(const Eigen::Vector2d& from,
                                                      std::size_t reached,
                                                      const std::vector<Eigen::Vector2d>& obstacles);
@@ -252,7 +253,12 @@ class Reconstruction {
   std::optional<Eigen::Vector3d> last_odometry_;  // the last odometry position seen
   bool anchored_while_driving_ = false;           // localise() accepted one on this path
   std::vector<Eigen::Vector2d> visited_;
-  std::vector<Eigen::Vector2d> driving_;  // the path planned at the last step, driven since
+  // The path planned at the last step, driven since: the waypoints passed before each replan(),
+  // where the robot stopped, and the path it drives now, from driving_[leg_start_].
+  std::vector<Eigen::Vector2d> driving_;
+  std::size_t leg_start_ = 0;
+  Eigen::Vector2d leg_end_{0, 0};     // the step's goal: its target, or its leg's end if cut
+  Eigen::Vector2d leg_target_{0, 0};  // the position it was planned to (abandon_leg() rejects it)
 };
 
 // The odometry's error bounds after driving a path of `driven_m` metres: `base` plus `per_m` per
