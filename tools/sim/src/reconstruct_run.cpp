@@ -110,7 +110,8 @@ void match_scan(core::reconstruct::HexMapConfig& hex, const StaticScanConfig& sc
 ReconstructRun run_reconstruction(const world::RayCaster& caster,
                                   core::reconstruct::Reconstruction& loop,
                                   const ReconstructRunConfig& config,
-                                  const std::function<void(const ScanRecord&)>& on_scan) {
+                                  const std::function<void(const ScanRecord&)>& on_scan,
+                                  const std::function<void(const core::Cloud&)>& on_cloud) {
   const world::World& w = caster.world();
   Pose2 truth{w.start.x(), w.start.y(), w.start.z()}, odom = truth;
   ReconstructRun run;
@@ -150,6 +151,7 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
     const std::vector<Eigen::Vector2d> path = rec.step.path;
     run.scans.push_back(std::move(rec));
     if (on_scan) on_scan(run.scans.back());
+    if (on_cloud && !loop.model().empty()) on_cloud(loop.model().back());
     if (done) {
       run.stop_reason = run.scans.back().step.stop_reason;
       run.stopped_by_itself = run.stop_reason == core::reconstruct::StopReason::kNoOpenTree;
@@ -176,12 +178,20 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
       odom.y += forward * std::sin(odom.yaw);
       run.path_m += driven;
       t += period;
-      // A person in the robot's way: ahead of it, within the width of both.
+      // The robot driving at a person: they are ahead of it, within its width, and its motion
+      // closed on them at least as much as theirs did this period (the simulated people do not
+      // look: walking into the robot is theirs).
       const Eigen::Vector2d u(std::cos(truth.yaw), std::sin(truth.yaw));
       for (std::size_t i = 0; i < w.people.size() && forward > 0.0; ++i) {
         const Eigen::Vector2d d = w.person_at(i, t) - Eigen::Vector2d(truth.x, truth.y);
         const double across = std::abs(d.x() * u.y() - d.y() * u.x());
-        if (d.dot(u) > 0.0 && across < base.sonar_rim_m)
+        // A person whose centre is within the robot's footprint walked onto it: the robot meets
+        // anyone it drives at at its rim first.
+        if (d.dot(u) <= 0.0 || across >= base.sonar_rim_m || d.norm() < base.sonar_rim_m) continue;
+        const Eigen::Vector2d toward = d.normalized();
+        const double robot_closing = driven * u.dot(toward);
+        const double person_closing = -(w.person_at(i, t) - w.person_at(i, t - period)).dot(toward);
+        if (robot_closing >= person_closing)
           run.closest_person_m = std::min(run.closest_person_m, d.norm());
       }
       const double line_t = t;  // the line measured where this period's motion ended
@@ -204,9 +214,10 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
                               scan_start + double(middle) * period, loop.localise(placed)};
       line_truth.clear();
       line_odom.clear();
-      if (!made.localisation.tried) return;
-      if (made.localisation.registered)
+      if (made.localisation.tried && made.localisation.registered)
         correction = made.localisation.pose * made.odometry.inverse();
+      if (on_cloud) on_cloud(core::reconstruct::transformed(placed, correction));
+      if (!made.localisation.tried) return;
       run.localisations.push_back(std::move(made));
     };
     // The follower's commands, one per line period, over CAN to the base; the base's sonar

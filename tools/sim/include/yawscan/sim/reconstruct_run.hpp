@@ -83,9 +83,10 @@ struct ReconstructRun {
   int replans = 0;         // paths planned round what it saw
   int legs_cut = 0;        // legs ended where the robot stood (no way round)
   double blocked_s = 0.0;  // standing for the sonar, in all
-  // The nearest a person's centre was to the robot's while it drove forward with them in its way
-  // (ahead, within the width of both; m; infinity: never). Standing, or from the side, the
-  // robot is walked into: the simulated people do not look.
+  // The nearest the robot drove at a person: their centre ahead of its, within its radius across
+  // and outside its footprint, while its motion closed on them at least as much as theirs did
+  // (m; infinity: never; below the two radii, 0.55 m, they touched). The simulated people do not
+  // look: they walk into the robot, standing or driving.
   double closest_person_m = std::numeric_limits<double>::infinity();
   double path_m = 0.0;             // driven, true
   double time_s = 0.0;             // simulated, to the last scan's end
@@ -93,10 +94,14 @@ struct ReconstructRun {
   core::reconstruct::StopReason stop_reason = core::reconstruct::StopReason::kNone;
 };
 
-// Runs `loop` from the world's start pose. `on_scan` (may be empty) sees each record as it is made.
+// Runs `loop` from the world's start pose. `on_scan` (may be empty) sees each record as it is made;
+// `on_cloud` (may be empty) each scan as the loop placed it, in the model's frame: a stop's
+// registered and masked (the model's newest), one made on the way where it was localised (the
+// odometry's, corrected by the last accepted registration, its own if accepted).
 ReconstructRun run_reconstruction(const world::RayCaster& caster,
                                   core::reconstruct::Reconstruction& loop,
                                   const ReconstructRunConfig& config,
-                                  const std::function<void(const ScanRecord&)>& on_scan = {});
+                                  const std::function<void(const ScanRecord&)>& on_scan = {},
+                                  const std::function<void(const core::Cloud&)>& on_cloud = {});
 
 }  // namespace yawscan::sim
