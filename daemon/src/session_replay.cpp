@@ -114,36 +114,8 @@ core::Expected<void> replay_once(SessionReader& reader, const config::YawscanCon
 core::Expected<std::unique_ptr<StreamServer>> serve_stream(const config::YawscanConfig& config,
                                                            const ReplayOptions& options) {
   if (options.serve.empty()) return std::unique_ptr<StreamServer>{};
-  const std::size_t colon = options.serve.rfind(':');
-  config::StreamConfig sc = config.stream;
-  sc.priority = 0;  // an offline tool: normal scheduling
-  std::string host = colon == std::string::npos ? "" : options.serve.substr(0, colon);
-  if (host.size() >= 2 && host.front() == '[') host = host.substr(1, host.size() - 2);
-  sc.bind = host.empty() ? "127.0.0.1" : host;
-  try {
-    sc.port = std::stoi(options.serve.substr(colon == std::string::npos ? 0 : colon + 1));
-  } catch (const std::exception&) {
-    sc.port = -1;
-  }
-  if (sc.port < 0 || sc.port > 65535 || config::IpAddress{}(sc.bind)) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            "'" + options.serve + "' is not HOST:PORT with a numeric address");
-  }
-  auto server = StreamServer::open(sc, stream_description(config));
-  if (!server) return tl::unexpected(server.error());
-  (*server)->start();
-  if (options.on_listening) options.on_listening((*server)->endpoint().to_string());
-  const core::MonoTime until = drivers::mono_now() + options.wait_timeout;
-  while ((*server)->subscribed_clients() < static_cast<std::uint32_t>(options.wait_clients)) {
-    if (drivers::mono_now() > until) {
-      return core::make_error(core::ErrorCode::kTimeout,
-                              std::to_string(options.wait_clients) +
-                                  " stream clients did not subscribe within " +
-                                  std::to_string(options.wait_timeout.count()) + " s");
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return server;
+  return serve_offline(config.stream, options.serve, stream_description(config),
+                       options.wait_clients, options.wait_timeout, options.on_listening);
 }
 
 }  // namespace
@@ -197,11 +169,7 @@ core::Expected<ReplayResult> replay_session(const std::string& path, const Repla
     if (!done) return tl::unexpected(done.error());
   }
   if (*server) {  // the clients get what is queued for them (up to 10 s), then a last word
-    const core::MonoTime until = drivers::mono_now() + std::chrono::seconds(10);
-    while (!(*server)->drained() && drivers::mono_now() < until) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    (*server)->stop();
+    (*server)->finish(std::chrono::seconds(10));
     const nlohmann::json st = (*server)->status();
     result.stream = st["address"].get<std::string>();
     result.streamed_points = st["points_in"].get<std::uint64_t>();

@@ -13,6 +13,7 @@
 #include <spdlog/spdlog.h>
 #include <cerrno>
 #include <cstring>
+#include <thread>
 #include <unordered_map>
 #include <vector>
 
@@ -200,6 +201,49 @@ StreamServer::StreamServer(const config::StreamConfig& config, UniqueFd listen_f
 }
 
 StreamServer::~StreamServer() { stop(); }
+
+core::Expected<std::unique_ptr<StreamServer>> serve_offline(
+    const config::StreamConfig& base, const std::string& serve, nlohmann::json description,
+    int wait_clients, std::chrono::seconds wait_timeout,
+    const std::function<void(const std::string&)>& on_listening) {
+  const std::size_t colon = serve.rfind(':');
+  config::StreamConfig sc = base;
+  sc.priority = 0;  // an offline tool: normal scheduling
+  std::string host = colon == std::string::npos ? "" : serve.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[') host = host.substr(1, host.size() - 2);
+  sc.bind = host.empty() ? "127.0.0.1" : host;
+  try {
+    sc.port = std::stoi(serve.substr(colon == std::string::npos ? 0 : colon + 1));
+  } catch (const std::exception&) {
+    sc.port = -1;
+  }
+  if (sc.port < 0 || sc.port > 65535 || config::IpAddress{}(sc.bind)) {
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            "'" + serve + "' is not HOST:PORT with a numeric address");
+  }
+  auto server = StreamServer::open(sc, std::move(description));
+  if (!server) return tl::unexpected(server.error());
+  (*server)->start();
+  if (on_listening) on_listening((*server)->endpoint().to_string());
+  const core::MonoTime until = drivers::mono_now() + wait_timeout;
+  while ((*server)->subscribed_clients() < static_cast<std::uint32_t>(wait_clients)) {
+    if (drivers::mono_now() > until) {
+      return core::make_error(core::ErrorCode::kTimeout,
+                              std::to_string(wait_clients) +
+                                  " stream clients did not subscribe within " +
+                                  std::to_string(wait_timeout.count()) + " s");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return server;
+}
+
+void StreamServer::finish(std::chrono::milliseconds timeout) {
+  const core::MonoTime until = drivers::mono_now() + timeout;
+  while (!drained() && drivers::mono_now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  stop();
+}
 
 void StreamServer::start() {
   if (running_.exchange(true)) return;

@@ -10,7 +10,7 @@ yawscan_target_options(yawscan_hil_process)
 yawscan_test(daemon_hil_tests
   SOURCES daemon_process_test.cpp register_command_test.cpp
           reconstruct_command_test.cpp
-  LIBS yawscan_hil_process nlohmann_json::nlohmann_json LABEL hil)
+  LIBS yawscan_hil_process yawscan_drivers nlohmann_json::nlohmann_json LABEL hil)
 add_dependencies(daemon_hil_tests yawscand)
 yawscan_test_tools(daemon_hil_tests yawscanctl yawscan-sim-lms yawscan-sim-reconstruct)
 

@@ -1,7 +1,8 @@
 // The reconstruction loop as processes: yawscan-sim-reconstruct in the `box` world reconstructs
 // the room by itself and stops, writes the model (PLY, 3DTK with poses), the maps (PNG, SVG), the
 // run report and the ground truth; `yawscanctl eval reconstruct` scores it — the room's visible
-// surface covered within 3 cm and from two directions, each scan registered within a centimetre.
+// surface covered within 3 cm and from two directions, each scan registered within a centimetre;
+// and, with --stream, a client watches every scan live.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon_fixture.hpp"
+#include "yawscan/drivers/stream/stream_client.hpp"
 
 namespace yawscan::test {
 namespace {
@@ -83,6 +85,104 @@ TEST(ReconstructCommand, ReconstructsTheBoxRoomByItselfAndScoresIt) {
           .code,
       1);
   EXPECT_EQ(run_command(kCtl + " eval reconstruct " + out).code, 2);
+}
+
+// A client watches the reconstruction live: with --stream the loop serves every scan as it makes
+// it — each stop's registered scan and each made on the way — and the client, subscribed before
+// the run began (--wait-clients), receives every one whole: a scan start, its points in blocks,
+// a scan end announcing as many points as came, then the server closes. The stop scans are the
+// model's clouds, point for point.
+TEST(ReconstructCommand, StreamsEveryScanLiveToAClient) {
+  namespace fs = std::filesystem;
+  namespace ws = drivers::stream;
+  const std::string out = ::testing::TempDir() + "reconstruct_box_stream";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const std::string err = out + "/stderr.log";
+  Process sim({kReconstruct, "--world", "box", "--out", out, "--no-hex-maps", "--stream",
+               "127.0.0.1:0", "--wait-clients", "1", "--wait-timeout", "60"},
+              {}, err);
+  std::string address;
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::ifstream in(err);
+        for (std::string line; std::getline(in, line);)
+          if (line.rfind("stream: ", 0) == 0) address = line.substr(8);
+        return !address.empty();
+      },
+      kPatience));
+  auto endpoint = ws::parse_endpoint(address);
+  ASSERT_TRUE(endpoint) << endpoint.error().message;
+  ws::ClientOptions options;
+  options.server = *endpoint;
+  options.subscribe.frame = ws::Frame::kWorld;
+  auto client = ws::StreamClient::connect(options);
+  ASSERT_TRUE(client) << client.error().message;
+  std::vector<std::uint32_t> announced, received;
+  std::uint64_t gaps = 0, in_scan = 0;
+  bool open = false;
+  for (;;) {
+    auto m = client->next(3 * std::chrono::milliseconds(kPatience));
+    if (!m) break;  // the server closed the stream at the end of the run
+    ASSERT_TRUE(*m) << "nothing for " << 3 * kPatience.count() << " s";
+    const ws::Decoded& d = **m;
+    if (d.type == ws::MsgType::kScanStart) {
+      EXPECT_FALSE(open);
+      open = true;
+      in_scan = 0;
+    } else if (d.type == ws::MsgType::kScanEnd) {
+      EXPECT_TRUE(open);
+      open = false;
+      // Live: the first scan comes while the run goes on (its report is written at the end).
+      if (announced.empty()) {
+        EXPECT_FALSE(fs::exists(out + "/run.json"));
+      }
+      announced.push_back(std::get<ws::ScanMarker>(d.message).points);
+      received.push_back(std::uint32_t(in_scan));
+    } else if (const auto* p = std::get_if<ws::Points>(&d.message)) {
+      in_scan += p->count();
+    } else if (std::holds_alternative<ws::Gap>(d.message)) {
+      ++gaps;
+    }
+  }
+  ASSERT_EQ(sim.wait_exit(kPatience), 0);
+  EXPECT_EQ(gaps, 0u);
+  EXPECT_EQ(announced, received);
+  std::ifstream run_file(out + "/run.json");
+  const auto run = nlohmann::json::parse(run_file, nullptr, false);
+  ASSERT_FALSE(run.is_discarded());
+  const std::size_t stops = run["scans"].get<std::size_t>();
+  EXPECT_EQ(announced.size(), stops + run["drive_scans"].get<std::size_t>());
+  EXPECT_GE(stops, 3u);
+  // The stop scans come each after the scans made on the way to it; the first one first. Its
+  // points are the model's first cloud's.
+  ASSERT_FALSE(announced.empty());
+  std::ifstream ply(out + "/clouds/scan000.ply");
+  std::size_t vertices = 0;
+  for (std::string line; std::getline(ply, line) && line != "end_header";)
+    if (line.rfind("element vertex ", 0) == 0) vertices = std::stoul(line.substr(15));
+  EXPECT_GT(vertices, 10000u);
+  EXPECT_EQ(announced.front(), vertices);
+}
+
+// `yawscanctl demo --mode reconstruct`, as users run it: the reconstruction with its live stream
+// (the address printed), then its scores printed and the run's files left in the output folder.
+TEST(ReconstructCommand, TheDemoReconstructsStreamsAndScores) {
+  namespace fs = std::filesystem;
+  const std::string out = ::testing::TempDir() + "reconstruct_demo";
+  fs::remove_all(out);
+  const CommandResult r = run_command(
+      kCtl + " demo --mode reconstruct --world box --beta 1 --out " + out + " --stream-port 0");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("stream: 127.0.0.1:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("covered within 30 mm"), std::string::npos) << r.output;
+  for (const char* f : {"run.json", "evaluation.txt", "clouds/scan000.ply", "maps/grid.png"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  std::ifstream run_file(out + "/run.json");
+  const auto run = nlohmann::json::parse(run_file, nullptr, false);
+  ASSERT_FALSE(run.is_discarded());
+  EXPECT_EQ(run["beta"].get<double>(), 1.0);
+  EXPECT_TRUE(run["stopped_by_itself"].get<bool>());
 }
 
 }  // namespace

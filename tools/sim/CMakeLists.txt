@@ -31,7 +31,12 @@ target_link_libraries(yawscan-sim PRIVATE yawscan_sim CLI11::CLI11)
 yawscan_target_options(yawscan-sim)
 install(TARGETS yawscan-sim RUNTIME DESTINATION bin)
 
+# The reconstruction's live stream: the daemon's stream server fed by the simulated run.
+yawscan_library(yawscan_sim_stream
+  SOURCES src/reconstruct_stream.cpp
+  PUBLIC_DEPS yawscan_sim yawscan_daemon)
+
 add_executable(yawscan-sim-reconstruct src/sim_reconstruct_main.cpp)
-target_link_libraries(yawscan-sim-reconstruct PRIVATE yawscan_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(yawscan-sim-reconstruct PRIVATE yawscan_sim_stream CLI11::CLI11 nlohmann_json::nlohmann_json)
 yawscan_target_options(yawscan-sim-reconstruct)
 install(TARGETS yawscan-sim-reconstruct RUNTIME DESTINATION bin)

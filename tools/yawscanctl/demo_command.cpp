@@ -47,6 +47,7 @@ struct DemoOptions {
   double turn_deg_s = 30.0;     // the route's turn rate
   double drive_step_deg = 0.0;  // drive turn per LMS line; 0: scanner.drive_step_deg's (1 deg)
   int stream_port = 0;          // the point stream's port on loopback; 0: any free one
+  double beta = 3.0;            // reconstruct: CAC's weight in S (3: the coverage of the figures)
   bool recording = true;        // record the session (sessions/)
 };
 
@@ -191,8 +192,9 @@ nlohmann::ordered_json evaluate_map2d(const fs::path& map_dir, const std::string
 }
 
 // --mode reconstruct: paper 000's autonomous reconstruction, stop and scan, in-process against
-// the world (yawscan-sim-reconstruct; the daemon's devices are not in this loop yet), then the
-// run scored like `yawscanctl eval reconstruct`.
+// the world (yawscan-sim-reconstruct; the daemon's devices are not in this loop yet), every scan
+// served live on the point stream as it is made, then the run scored like `yawscanctl eval
+// reconstruct`.
 int run_demo_reconstruct(DemoOptions& o) {
   if (o.world.empty()) o.world = "office";
   const fs::path out = fs::absolute(o.out);
@@ -203,13 +205,26 @@ int run_demo_reconstruct(DemoOptions& o) {
   std::printf("demo: world '%s', mode reconstruct, output %s\n", o.world.c_str(),
               out.string().c_str());
   std::fflush(stdout);
-  auto child =
-      ChildProcess::spawn({bin, "--world", o.world, "--out", out.string()},
-                          (out / "reconstruct.log").string(), (out / "reconstruct.err").string());
+  char beta[32];
+  std::snprintf(beta, sizeof beta, "%g", o.beta);
+  const std::string err = (out / "reconstruct.err").string();
+  auto child = ChildProcess::spawn({bin, "--world", o.world, "--out", out.string(), "--beta", beta,
+                                    "--stream", "127.0.0.1:" + std::to_string(o.stream_port)},
+                                   (out / "reconstruct.log").string(), err);
   if (!child) return fail(child.error().message);
   std::optional<int> code;
+  bool told = false;
   while (!(code = child->wait_exit(std::chrono::milliseconds(500)))) {
     if (g_interrupted) child->signal(SIGTERM);
+    if (told) continue;
+    std::ifstream in(err);
+    for (std::string line; !told && std::getline(in, line);) {
+      if (line.rfind("stream: ", 0) != 0) continue;
+      // Any number of clients may watch: yawscanctl record --stream ADDRESS --out FILE
+      std::printf("%s\n", line.c_str());
+      std::fflush(stdout);
+      told = true;
+    }
   }
   if (*code != 0)
     return fail("yawscan-sim-reconstruct exited with " + std::to_string(*code) + " (see " +
@@ -498,6 +513,11 @@ void add_demo_command(CLI::App& app, Action& action) {
                    "the point stream's TCP port on 127.0.0.1 (0: any free one, printed as "
                    "`stream: HOST:PORT`)")
       ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  demo->add_option("--beta", opts.beta,
+                   "reconstruct: CAC's weight in the scanning coverage (small: fast, large: "
+                   "detailed)")
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   demo->add_option("--pattern", opts.pattern,
                    "yawing (360 deg scans; the default) or yawing_top (180 deg; map2d's default)")

@@ -2,7 +2,8 @@
 // scan (sim/reconstruct_run.hpp): scans, masks, registers, maps, chooses the next position (the
 // paper's planner or the nearest-frontier baseline), drives there, and repeats until the
 // topological map has no open tree. Writes the run to --out (sim/reconstruct_files.hpp) and
-// prints one JSON line per scan, then the run's summary.
+// prints one JSON line per scan, then the run's summary; with --stream, serves every scan live on
+// the point stream (sim/reconstruct_stream.hpp).
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -12,6 +13,7 @@
 
 #include "yawscan/sim/reconstruct_files.hpp"
 #include "yawscan/sim/reconstruct_run.hpp"
+#include "yawscan/sim/reconstruct_stream.hpp"
 #include "yawscan/sim/world/world_loader.hpp"
 
 int main(int argc, char** argv) {
@@ -52,6 +54,16 @@ int main(int argc, char** argv) {
   app.add_flag("--plan-by-line", by_line,
                "the planner's ways by the straight line, not the mobility grid's paths");
   app.add_option("--seed", run_config.seed, "the beams' noise")->capture_default_str();
+  std::string serve;
+  int wait_clients = 0, wait_timeout_s = 60;
+  app.add_option("--stream", serve,
+                 "serve every scan live on the point stream at HOST:PORT (port 0: any free one, "
+                 "printed as `stream: HOST:PORT` on stderr)");
+  app.add_option("--wait-clients", wait_clients,
+                 "with --stream: start once this many clients subscribed")
+      ->capture_default_str();
+  app.add_option("--wait-timeout", wait_timeout_s, "seconds to wait for them")
+      ->capture_default_str();
   app.add_option("--beams", run_config.scan.beams,
                  "beams per line over 180 deg (361: 0.5 deg, 181: 1 deg)")
       ->capture_default_str();
@@ -112,12 +124,27 @@ int main(int argc, char** argv) {
     run_config.odometry_scale_error = run_config.odometry_yaw_error_rad_m = 0.0;
     run_config.scan_while_driving = false;  // nothing to localise by
   }
+  std::unique_ptr<sim::ReconstructStream> stream;
+  if (!serve.empty()) {
+    auto opened = sim::ReconstructStream::open(
+        serve, wait_clients, std::chrono::seconds(wait_timeout_s), [](const std::string& e) {
+          std::fprintf(stderr, "stream: %s\n", e.c_str());
+          std::fflush(stderr);
+        });
+    if (!opened) {
+      std::fprintf(stderr, "yawscan-sim-reconstruct: --stream: %s\n",
+                   opened.error().message.c_str());
+      return opened.error().code == core::ErrorCode::kInvalidArgument ? 2 : 1;
+    }
+    stream = std::move(*opened);
+  }
   const sim::world::RayCaster caster(*world);
   core::reconstruct::Reconstruction reconstruction(loop);
   std::vector<sim::Picture> pictures;
   const auto t0 = std::chrono::steady_clock::now();
-  const sim::ReconstructRun run =
-      sim::run_reconstruction(caster, reconstruction, run_config, [&](const sim::ScanRecord& r) {
+  const sim::ReconstructRun run = sim::run_reconstruction(
+      caster, reconstruction, run_config,
+      [&](const sim::ScanRecord& r) {
         if (hex_maps) pictures.push_back(sim::hex_map_picture(reconstruction.last_hex_map()));
         const Eigen::Vector3d e = r.registered.translation() - r.truth.translation();
         nlohmann::json j = {{"scan", r.step.scan},
@@ -128,7 +155,11 @@ int main(int argc, char** argv) {
         if (!r.step.done) j["target"] = {r.step.plan.target.x(), r.step.plan.target.y()};
         std::printf("%s\n", j.dump().c_str());
         std::fflush(stdout);
+      },
+      [&](const core::Cloud& c) {
+        if (stream) stream->publish(c);
       });
+  if (stream) stream->finish(std::chrono::seconds(10));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (auto ok = sim::write_reconstruction(out, reconstruction, run, *world, pictures, wall); !ok) {
     std::fprintf(stderr, "yawscan-sim-reconstruct: %s\n", ok.error().message.c_str());

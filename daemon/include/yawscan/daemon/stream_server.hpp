@@ -8,7 +8,9 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -29,6 +31,16 @@ namespace yawscan::daemon {
 // The hello's description: sensor, pattern, mount and daemon version, as JSON.
 nlohmann::json stream_description(const config::YawscanConfig& config);
 
+class StreamServer;
+
+// A stream server for an offline tool (normal scheduling; `base`'s other settings) on "HOST:PORT"
+// (port 0: any free one), started; `on_listening` hears its endpoint; it returns once
+// `wait_clients` clients subscribed, or fails after `wait_timeout`.
+core::Expected<std::unique_ptr<StreamServer>> serve_offline(
+    const config::StreamConfig& base, const std::string& serve, nlohmann::json description,
+    int wait_clients, std::chrono::seconds wait_timeout,
+    const std::function<void(const std::string&)>& on_listening);
+
 class StreamServer {
  public:
   // Binds and listens (stream.bind, stream.port; port 0 picks a free one) and reserves the ring.
@@ -38,6 +50,8 @@ class StreamServer {
 
   void start();
   void stop();
+  // The clients get what is queued for them (up to `timeout`), then the server stops.
+  void finish(std::chrono::milliseconds timeout);
 
   // The assembler's side: push items, then ring the bell.
   SpscRing<StreamItem>& ring() { return ring_; }
