@@ -212,17 +212,20 @@ Reconstruction::Registered Reconstruction::register_scan(const Cloud& scan,
   }
   Registered out = register_against(merged(clouds), drifts, in_guess, guess, driven_m, fit);
   // New ground (through a door, round a corner) overlaps the stops' scans little: refused there,
-  // the scan is registered once more with the last one made on the way that was accepted, which
-  // saw that ground from a metre or two away. Its pose then drifts from that scan's.
+  // or accepted on few pairs, the scan is registered once more with the last one made on the way
+  // that was accepted, which saw that ground from a metre or two away. Its pose then drifts from
+  // that scan's.
   const bool drive_near =
       last_drive_ && config_.drive_reference_m > 0.0 &&
       (last_drive_->cloud.origin.translation - in_guess.origin.translation).head<2>().norm() <=
           config_.drive_reference_m;
-  if (!out.accepted && drive_near) {
+  const bool weak = !out.accepted || out.result.icp.correspondences < config_.weak_fit_pairs;
+  if (weak && drive_near) {
     clouds.push_back(&last_drive_->cloud);
     drifts.push_back(last_drive_->drift);
     Registered with = register_against(merged(clouds), drifts, in_guess, guess, driven_m, fit);
-    if (with.accepted) {
+    if (with.accepted &&
+        (!out.accepted || with.result.icp.correspondences > out.result.icp.correspondences)) {
       with.drive_reference = true;
       with.drift = plus(last_drive_->drift, fit);
       return with;

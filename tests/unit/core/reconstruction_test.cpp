@@ -2,7 +2,8 @@
 // with the path driven and the drift between the anchor and the references, and a registered pose
 // further from the odometry's guess than they allow is refused; a refused scan is no reference for
 // the next; a long path is driven a leg at a time; a scan made on the way, once registered, is
-// where the next guess chains from, and a reference for a stop refused on new ground; the robot
+// where the next guess chains from, and a reference for a stop refused on new ground (or fitted on
+// few pairs there); the robot
 // plans round what the sonar saw in its way, or gives the target up. The loop
 // itself runs on the simulated robot:
 // tests/unit/sim/reconstruct_run_test.cpp.
@@ -325,6 +326,24 @@ TEST(Reconstruction, AStopOnNewGroundRegistersWithTheScanOnTheWay) {
   // Its drift is the scan on the way's plus its own fit's.
   EXPECT_DOUBLE_EQ(step.drift.horizontal_m,
                    config.drive_fit_bounds.horizontal_m + config.stop_fit_bounds.horizontal_m);
+
+  // Accepted on few pairs (the floor lowered below them), the stop is registered again with the
+  // scan on the way too, and the fit on more pairs is kept; unless weak_fit_pairs says none is
+  // weak.
+  ReconstructionConfig low = config;
+  low.min_correspondences = std::max<std::size_t>(1, refused.registration.icp.correspondences / 2);
+  ReconstructionConfig never = low;
+  never.weak_fit_pairs = 0;
+  const auto [weak, weak_references] = run(never);
+  ASSERT_TRUE(weak.registered);
+  EXPECT_FALSE(weak.drive_reference);
+  EXPECT_LT(weak.registration.icp.correspondences, low.weak_fit_pairs);
+  const auto [retried, retried_references] = run(low);
+  EXPECT_TRUE(retried.registered);
+  EXPECT_TRUE(retried.drive_reference);
+  EXPECT_GT(retried.registration.icp.correspondences, weak.registration.icp.correspondences);
+  const Eigen::Isometry3d retried_err = truth.inverse() * retried.pose;
+  EXPECT_LT(retried_err.translation().head<2>().norm(), 0.02);
 }
 
 // The sonar stopped the robot on its way: replan() goes round what it saw to the same end, and the

@@ -114,6 +114,10 @@ struct ReconstructionConfig {
   // never). New ground overlaps the stops little: one refused stop past a door left every later
   // scan there with nothing to fit (BENCHMARKS.md, session 20).
   double drive_reference_m = 6.0;
+  // ... and so is one accepted on fewer pairs than this, keeping the retry if it is accepted on
+  // more: a stop on new ground was fitted 0.8 deg off on 4,749 pairs against stops 7 m back, and
+  // every later scan chained on it (office, beta 3, seed 1; BENCHMARKS.md, session 21).
+  std::size_t weak_fit_pairs = 10000;
   // replan(): the robot's centre keeps this far from what the sonar saw in the way (its radius
   // and a cell: the echo is the near side of a person or a leg).
   double obstacle_radius_m = 0.4;
