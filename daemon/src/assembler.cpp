@@ -252,8 +252,6 @@ void Assembler::finish(core::MonoTime now, RtLog& log) {
   stream_scan_ = -1;  // the scan in progress is not whole: it gets no scan end on the stream
 }
 
-namespace {
-
 StreamMarker marker_at(const core::StampedPose& pose, std::uint32_t scan) {
   StreamMarker m;
   m.time_ns = core::to_ns(pose.time);
@@ -267,8 +265,6 @@ StreamMarker marker_at(const core::StampedPose& pose, std::uint32_t scan) {
   m.tz = static_cast<float>(pose.translation.z());
   return m;
 }
-
-}  // namespace
 
 void Assembler::push_marker(StreamItem::Kind kind, const StreamMarker& m) {
   if (!out_.stream->try_push(StreamItem::of(kind, m))) bump(stats_.stream_dropped);

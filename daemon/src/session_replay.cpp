@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <thread>
 
 #include "yawscan/config/loader.hpp"
 #include "yawscan/daemon/assembler.hpp"
@@ -81,9 +80,7 @@ core::Expected<void> replay_once(SessionReader& reader, const config::YawscanCon
                                                     (r.now - session_start) / options.speed));
             }
             // Backpressure instead of drops: the stream server empties the ring.
-            while (stream != nullptr && stream->size_approx() > stream->capacity() / 2) {
-              std::this_thread::sleep_for(std::chrono::microseconds(200));
-            }
+            if (server != nullptr) server->wait_for_room();
             assembler.step(r.now, log, nullptr);
             writer.drain();
             LogRecord discard;

@@ -238,6 +238,16 @@ core::Expected<std::unique_ptr<StreamServer>> serve_offline(
   return server;
 }
 
+void StreamServer::wait_for_room() {
+  const std::uint64_t half_queue = std::uint64_t(std::max(1, config_.client_queue_blocks / 2));
+  while (running_.load(std::memory_order_relaxed) &&
+         (ring_.size_approx() > ring_.capacity() / 2 ||
+          counters_.queued.load(std::memory_order_relaxed) > half_queue)) {
+    bell_.ring();
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
+
 void StreamServer::finish(std::chrono::milliseconds timeout) {
   const core::MonoTime until = drivers::mono_now() + timeout;
   while (!drained() && drivers::mono_now() < until)

@@ -190,18 +190,36 @@ std::optional<std::vector<Eigen::Vector2d>> MotionGrid::path(const Eigen::Vector
       }
   }
   if (reached < 0) return std::nullopt;
+  std::vector<int> chain;
+  for (int c = reached; c >= 0; c = parent[std::size_t(c)]) chain.push_back(c);
+  std::reverse(chain.begin(), chain.end());
+  if (chain.size() == 1) chain.push_back(chain.front());  // start and goal share a cell
   std::vector<Eigen::Vector2d> cells;
-  for (int c = reached; c >= 0; c = parent[std::size_t(c)]) cells.push_back(centre(c));
-  std::reverse(cells.begin(), cells.end());
-  if (cells.size() == 1) cells.push_back(cells.front());  // start and goal share a cell
+  for (const int c : chain) cells.push_back(centre(c));
   cells.front() = from;
   if (reached == goal) cells.back() = to;
-  // Straighten: from each kept waypoint, jump to the farthest one in free line of sight.
+  // Straighten: from each kept waypoint, jump to the farthest one in free line of sight that keeps
+  // the clearance the cells it replaces keep (the search centres the way through a door; a line
+  // hugging its jamb would not).
+  const auto clear_along = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const int steps = std::max(1, int(std::ceil((b - a).norm() / (0.25 * cell_m_))));
+    int least = cap;
+    for (int k = 0; k <= steps; ++k) {
+      const int c = cell_of(a + (b - a) * (double(k) / steps));
+      if (c < 0 || !passable(c)) return -1;
+      least = std::min(least, clear[std::size_t(c)]);
+    }
+    return least;
+  };
   std::vector<Eigen::Vector2d> out{cells.front()};
+  std::vector<int> kept(cells.size());  // the least clearance of the cells from i to j
   std::size_t i = 0;
   while (i + 1 < cells.size()) {
+    kept[i] = clear[std::size_t(chain[i])];
+    for (std::size_t k = i + 1; k < cells.size(); ++k)
+      kept[k] = std::min(kept[k - 1], clear[std::size_t(chain[k])]);
     std::size_t j = cells.size() - 1;
-    while (j > i + 1 && !line_free(cells[i], cells[j])) --j;
+    while (j > i + 1 && clear_along(cells[i], cells[j]) < kept[j]) --j;
     out.push_back(cells[j]);
     i = j;
   }

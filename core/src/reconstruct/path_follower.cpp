@@ -35,7 +35,6 @@ Eigen::Vector2d sonar_echo(const Pose2& pose, int i, double range_m, const Follo
 void PathFollower::follow(std::vector<Eigen::Vector2d> path) {
   path_ = std::move(path);
   next_ = path_.empty() ? 0 : 1;  // the first waypoint is where the robot stands
-  if (path_.size() == 1) next_ = 1;
   turning_ = true;
 }
 

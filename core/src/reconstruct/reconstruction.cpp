@@ -200,7 +200,8 @@ void Reconstruction::follow_odometry(const Cloud& scan) {
 Reconstruction::Registered Reconstruction::register_scan(const Cloud& scan,
                                                          const Eigen::Isometry3d& guess,
                                                          double driven_m,
-                                                         const registration::OdometryBounds& fit) {
+                                                         const registration::OdometryBounds& fit,
+                                                         bool retry_weak) {
   const Cloud in_guess = transformed(scan, guess * scan.origin.isometry().inverse());
   const std::vector<std::size_t> nearest =
       nearest_scans(model_, reference_, in_guess.origin.translation, config_.model_scans);
@@ -219,13 +220,15 @@ Reconstruction::Registered Reconstruction::register_scan(const Cloud& scan,
       last_drive_ && config_.drive_reference_m > 0.0 &&
       (last_drive_->cloud.origin.translation - in_guess.origin.translation).head<2>().norm() <=
           config_.drive_reference_m;
-  const bool weak = !out.accepted || out.result.icp.correspondences < config_.weak_fit_pairs;
+  const bool weak =
+      !out.accepted || (retry_weak && out.result.icp.correspondences < config_.weak_fit_pairs);
   if (weak && drive_near) {
     clouds.push_back(&last_drive_->cloud);
     drifts.push_back(last_drive_->drift);
     Registered with = register_against(merged(clouds), drifts, in_guess, guess, driven_m, fit);
     if (with.accepted &&
-        (!out.accepted || with.result.icp.correspondences > out.result.icp.correspondences)) {
+        (!out.accepted || (with.within_bounds &&
+                           with.result.icp.correspondences > out.result.icp.correspondences))) {
       with.drive_reference = true;
       with.drift = plus(last_drive_->drift, fit);
       return with;
@@ -319,7 +322,7 @@ Localisation Reconstruction::localise(const Cloud& raw) {
   const double after = track_after_origin(raw);
   const Cloud scan = any ? without_masked(raw, masked) : raw;
   const Registered r =
-      register_scan(scan, out.pose, odometry_path_m_ - after, config_.drive_fit_bounds);
+      register_scan(scan, out.pose, odometry_path_m_ - after, config_.drive_fit_bounds, false);
   out.tried = true;
   out.registration = r.result;
   out.within_bounds = r.within_bounds;
@@ -364,7 +367,7 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
     // way was accepted: its odometry path since is the whole of it).
     const double planned = anchored_while_driving_ ? 0.0 : unregistered_m_ + path_length(driving_);
     const double driven = std::max(odometry_path_m_, planned);
-    const Registered r = register_scan(scan, pose, driven, config_.stop_fit_bounds);
+    const Registered r = register_scan(scan, pose, driven, config_.stop_fit_bounds, true);
     step.registration = r.result;
     step.within_bounds = r.within_bounds;
     step.registered = r.accepted;
@@ -442,7 +445,7 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
       step.path = truncated(*p, config_.max_leg_m);
       driving_ = step.path;
       leg_start_ = 0;
-      leg_end_ = step.path.size() < p->size() ? step.path.back() : plan.target;
+      leg_end_ = step.path.back().isApprox(p->back()) ? plan.target : step.path.back();
       leg_target_ = plan.target;
       step.stop_reason = StopReason::kNone;
       return step;

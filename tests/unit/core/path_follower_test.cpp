@@ -85,7 +85,7 @@ TEST(PathFollower, AnEchoInTheWayStopsTheRobotAndIsHandedBack) {
   EXPECT_EQ(f.command({}, no_echo()).state, FollowState::kDriving);
   // The 45 deg sonar sees something nearly ahead: in the corridor.
   sonar = no_echo();
-  sonar[1] = 0.05;  // at (0.25, 0.25) from the centre: just inside the half width
+  sonar[1] = 0.0;  // at (0.21, 0.21) from the centre: inside the half width
   EXPECT_EQ(f.command({}, sonar).state, FollowState::kBlocked);
 }
 

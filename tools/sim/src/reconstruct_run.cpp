@@ -24,6 +24,12 @@ struct Pose2 {
 
 double yaw_of(const Eigen::Isometry3d& t) { return std::atan2(t.linear()(1, 0), t.linear()(0, 0)); }
 
+// A command's speed in the frame's unit (mm/s, mrad/s), saturated; NaN: 0.
+std::int16_t milli(double v) {
+  if (!std::isfinite(v)) return 0;
+  return std::int16_t(std::clamp(std::lround(v * 1000.0), -32767L, 32767L));
+}
+
 // The sonar ring's ranges at `pose` and time `t_s` as the base sends them (SonarFrames, three
 // ranges each, mm; kNoEcho where none) and the daemon decodes them (m; NaN: no echo).
 std::vector<double> sonar_ranges(const BaseSimConfig& base, const Eigen::Isometry3d& pose,
@@ -233,7 +239,18 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
     follower.follow(path);
     double blocked_for = 0.0;
     int replans = 0;
+    // A leg takes its length at the top speed and its turns; far longer means the follower never
+    // gets there (a safety stop: then the robot scans where it stands).
+    double length = 0.0;
+    for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+    const double leg_limit_s = t + 600.0 + 10.0 * length / std::max(config.speed_m_s, 1e-3);
     for (bool was_blocked = false;;) {
+      if (t > leg_limit_s) {
+        ++run.legs_cut;
+        const Eigen::Isometry3d belief = correction * planar(odom.x, odom.y, 0.0, odom.yaw);
+        loop.abandon_leg(belief.translation().head<2>(), follower.next_waypoint());
+        break;
+      }
       if (t >= sonar_due) {
         sonar_due = t + 1.0 / config.base.sonar_hz;
         sonar = sonar_ranges(
@@ -264,9 +281,7 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
         blocked_for = 0.0;
       }
       const auto command = drivers::can::decode_velocity(drivers::can::encode(
-          drivers::can::VelocityCommand{std::int16_t(std::lround(c.v_m_s * 1000.0)),
-                                        std::int16_t(std::lround(c.omega_rad_s * 1000.0)),
-                                        command_seq++,
+          drivers::can::VelocityCommand{milli(c.v_m_s), milli(c.omega_rad_s), command_seq++,
                                         c.state == core::reconstruct::FollowState::kBlocked
                                             ? std::uint8_t(0)
                                             : drivers::can::VelocityCommand::kDrive},

@@ -1,28 +1,8 @@
 #include "yawscan/sim/reconstruct_stream.hpp"
 
-#include <thread>
-
 #include "yawscan/config/sections.hpp"
 
 namespace yawscan::sim {
-
-namespace {
-
-daemon::StreamMarker marker_at(const core::StampedPose& pose, std::uint32_t scan) {
-  daemon::StreamMarker m;
-  m.time_ns = core::to_ns(pose.time);
-  m.scan = scan;
-  m.qw = float(pose.rotation.w());
-  m.qx = float(pose.rotation.x());
-  m.qy = float(pose.rotation.y());
-  m.qz = float(pose.rotation.z());
-  m.tx = float(pose.translation.x());
-  m.ty = float(pose.translation.y());
-  m.tz = float(pose.translation.z());
-  return m;
-}
-
-}  // namespace
 
 core::Expected<std::unique_ptr<ReconstructStream>> ReconstructStream::open(
     const std::string& serve, int wait_clients, std::chrono::seconds wait_timeout,
@@ -35,23 +15,20 @@ core::Expected<std::unique_ptr<ReconstructStream>> ReconstructStream::open(
 }
 
 void ReconstructStream::push(const daemon::StreamItem& item) {
-  auto& ring = server_->ring();
-  // Backpressure instead of drops: the server empties the ring.
-  while (ring.size_approx() > ring.capacity() / 2 || !ring.try_push(item)) {
-    server_->bell().ring();
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
-  }
+  // Backpressure instead of drops: the server empties the ring and the clients' queues.
+  server_->wait_for_room();
+  server_->ring().try_push(item);  // room for it: this thread is the ring's one producer
 }
 
 void ReconstructStream::publish(const core::Cloud& cloud) {
   using Kind = daemon::StreamItem::Kind;
   const std::uint32_t scan = next_scan_++;
-  push(daemon::StreamItem::of(Kind::kScanStart, marker_at(cloud.origin, scan)));
+  push(daemon::StreamItem::of(Kind::kScanStart, daemon::marker_at(cloud.origin, scan)));
   std::uint32_t in_line = 0;
   const auto line_end = [&](std::size_t last) {
     const std::uint32_t l = cloud.line[last];
     daemon::StreamMarker end =
-        marker_at(l < cloud.track.size() ? cloud.track[l] : cloud.origin, scan);
+        daemon::marker_at(l < cloud.track.size() ? cloud.track[l] : cloud.origin, scan);
     end.time_ns = cloud.time_ns[last];
     end.received_ns = cloud.time_ns[last];
     end.line = l;
@@ -69,7 +46,7 @@ void ReconstructStream::publish(const core::Cloud& cloud) {
   }
   if (!cloud.empty()) line_end(cloud.size() - 1);
   daemon::StreamMarker end =
-      marker_at(cloud.track.empty() ? cloud.origin : cloud.track.back(), scan);
+      daemon::marker_at(cloud.track.empty() ? cloud.origin : cloud.track.back(), scan);
   end.points = std::uint32_t(cloud.size());
   if (!cloud.empty()) end.time_ns = cloud.time_ns.back();
   push(daemon::StreamItem::of(Kind::kScanEnd, end));

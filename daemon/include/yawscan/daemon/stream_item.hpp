@@ -7,6 +7,8 @@
 
 #include <cstdint>
 
+#include "yawscan/core/cloud.hpp"
+
 namespace yawscan::daemon {
 
 struct StreamPoint {
@@ -46,5 +48,8 @@ struct StreamItem {
     return i;
   }
 };
+
+// A marker at `pose` (its time and the base pose) for 3D scan `scan`; the rest zero.
+StreamMarker marker_at(const core::StampedPose& pose, std::uint32_t scan);
 
 }  // namespace yawscan::daemon

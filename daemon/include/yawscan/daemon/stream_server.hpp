@@ -66,6 +66,11 @@ class StreamServer {
   std::uint32_t subscribed_clients() const {
     return counters_.subscribed.load(std::memory_order_relaxed);
   }
+  // Offline feeders (a replay, the simulated reconstruction), before each push: wait while the
+  // ring is over half full or the clients' queues hold over half of one client's, so that nothing
+  // is dropped on the way in nor, for a client that keeps reading, on the way out (one that stops
+  // reading is closed by stream.idle_timeout_s); not while the server is stopped.
+  void wait_for_room();
   // Nothing waits in the ring or in any client's queue (as of the thread's last turn).
   bool drained() const {
     return ring_.size_approx() == 0 && counters_.queued.load(std::memory_order_relaxed) == 0;

@@ -442,6 +442,7 @@ std::optional<RayHit> RayCaster::finish(const Vector3d& o, const Vector3d& d,
     hit.object = c.object;
     hit.dynamic = best.kind == 2;
   }
+  if (!hit.normal.allFinite()) hit.normal = -d;  // a ray from a person's axis
   if (hit.normal.dot(d) > 0.0) hit.normal = -hit.normal;
   return hit;
 }

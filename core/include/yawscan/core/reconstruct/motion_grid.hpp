@@ -47,7 +47,8 @@ class MotionGrid {
   MotionGrid with_obstacles(const std::vector<Eigen::Vector2d>& points, double radius_m) const;
 
   // Waypoints from `from` to `to` (both included; straightened where the line between two
-  // waypoints stays on free cells), or none when no path exists. The path ends at the goal or at
+  // waypoints stays on free cells as far from blocked ones as the search's cells it replaces),
+  // or none when no path exists. The path ends at the goal or at
   // the first free cell within goal_tolerance_m of it; it crosses free cells only and enters the
   // goal's cell only when that is not blocked. The far sides of obstacles no scan has seen are
   // not known: the sonar's job while driving.

@@ -3,8 +3,9 @@
 // robot believes it is, one command per control period. Towards each waypoint it turns on the
 // spot until it faces it, then drives with its heading corrected, slowing down into the goal;
 // a waypoint is reached within its tolerance. The sonar ring looks ahead: an echo inside the
-// swept corridor ahead (the robot's width plus a margin, from its front up to `stop_range_m`, not
-// beyond the waypoint) stops the robot, and the echoes are handed back as obstacles so that the
+// corridor ahead (within `half_width_m` across, ahead of the centre up to the rim plus
+// `stop_range_m`, not beyond the waypoint) stops the robot, and the echoes are handed back as
+// obstacles so that the
 // caller can wait for a person to pass and else plan round them (MotionGrid::with_obstacles).
 // Pure: no I/O, clocks or threads; its verb `command`.
 #pragma once

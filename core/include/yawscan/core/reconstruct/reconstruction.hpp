@@ -114,9 +114,10 @@ struct ReconstructionConfig {
   // never). New ground overlaps the stops little: one refused stop past a door left every later
   // scan there with nothing to fit (BENCHMARKS.md, session 20).
   double drive_reference_m = 6.0;
-  // ... and so is one accepted on fewer pairs than this, keeping the retry if it is accepted on
-  // more: a stop on new ground was fitted 0.8 deg off on 4,749 pairs against stops 7 m back, and
-  // every later scan chained on it (office, beta 3, seed 1; BENCHMARKS.md, session 21).
+  // ... and so is a stop's accepted on fewer pairs than this, keeping the retry if it is accepted
+  // on more within the plausible bounds: a stop on new ground was fitted 0.8 deg off on 4,749 pairs
+  // against stops 7 m back, and every later scan chained on it (office, beta 3, seed 1;
+  // BENCHMARKS.md, session 21).
   std::size_t weak_fit_pairs = 10000;
   // replan(): the robot's centre keeps this far from what the sonar saw in the way (its radius
   // and a cell: the echo is the near side of a person or a leg).
@@ -188,8 +189,9 @@ class Reconstruction {
   // The sonar stopped the robot on the last step's path at `from` (the registered frame), with
   // `reached` of the waypoints of the path it drives passed (the step's, or the last replan()'s;
   // PathFollower::next_waypoint()): a path from there to the step's goal round `obstacles`
-  // (ReconstructionConfig::obstacle_radius_m), or none — then the leg is abandoned (below). The
-  // track the next add_scan() marks free is what was driven.
+  // (ReconstructionConfig::obstacle_radius_m), or none — then the leg is abandoned (below; none
+  // also when no step planned a path). The track the next add_scan() marks free is what was
+  // driven.
   std::optional<std::vector<Eigen::Vector2d>> replan(const Eigen::Vector2d& from,
                                                      std::size_t reached,
                                                      const std::vector<Eigen::Vector2d>& obstacles);
@@ -230,8 +232,11 @@ class Reconstruction {
   // `scan` (odometry frame) registered from `guess` after `driven_m` metres since the anchor;
   // `fit`: how far off its kind of fit may be (ReconstructionConfig::stop_fit_bounds,
   // drive_fit_bounds).
+  // `retry_weak`: a fit accepted on fewer than weak_fit_pairs is tried again with the last
+  // scan on the way (stops; on the way, the motion-distorted reference pulled the office's first
+  // hop 0.4 deg off).
   Registered register_scan(const Cloud& scan, const Eigen::Isometry3d& guess, double driven_m,
-                           const registration::OdometryBounds& fit);
+                           const registration::OdometryBounds& fit, bool retry_weak);
   // One attempt: `in_guess` (the scan at `guess`) against `reference`, the clouds whose drifts
   // are `drifts`.
   Registered register_against(const Cloud& reference,

@@ -3,7 +3,8 @@
 // (the model as it grows, its movers masked) and each made on the way, placed where the loop
 // localised the robot — line by line with a line end after each and a scan start and end round
 // each, in the model's frame (the stream's world frame). The run is faster than real time, so
-// instead of dropping points when the server's ring is over half full, publish() waits for it.
+// instead of dropping points publish() waits for the server's ring and its clients' queues
+// (StreamServer::wait_for_room: a client that stops reading is closed by the idle timeout).
 #pragma once
 
 #include <chrono>
