@@ -407,6 +407,10 @@ ReconstructionStep Reconstruction::add_scan(const Cloud& raw) {
   for (std::size_t i = 0; i + 1 < driving_.size(); ++i)
     grid_.mark_track(driving_[i], driving_[i + 1]);
   if (!driving_.empty()) grid_.mark_track(driving_.back(), here);
+  if (!driving_.empty()) {  // the way in, for retreat()
+    arrived_by_ = driving_;
+    arrived_by_.push_back(here);
+  }
   driving_.clear();
   grid_.mark_free(here, config_.hex_map.robot_radius_m);
   visited_.push_back(here);
@@ -490,6 +494,25 @@ void Reconstruction::abandon_leg(const Eigen::Vector2d& from, std::size_t reache
   driving_.resize(std::min(leg_start_ + reached, driving_.size()));
   driving_.push_back(from);
   leg_start_ = driving_.size() - 1;
+}
+
+std::vector<Eigen::Vector2d> Reconstruction::retreat(const Eigen::Vector2d& from,
+                                                     double length_m) const {
+  std::vector<Eigen::Vector2d> back{from};
+  double left = length_m;
+  for (std::size_t k = arrived_by_.size(); k-- > 0 && left > 0.0;) {
+    const Eigen::Vector2d step = arrived_by_[k] - back.back();
+    const double d = step.norm();
+    if (d < 1e-9) continue;
+    if (d > left) {
+      back.push_back(back.back() + step * (left / d));
+      break;
+    }
+    back.push_back(arrived_by_[k]);
+    left -= d;
+  }
+  if (back.size() < 2) back.clear();
+  return back;
 }
 
 }  // namespace yawscan::core::reconstruct

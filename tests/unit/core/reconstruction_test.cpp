@@ -393,5 +393,41 @@ TEST(Reconstruction, TheRobotPlansRoundWhatTheSonarSawOrGivesTheTargetUp) {
   EXPECT_GT((s1.plan.target - s0.plan.target).norm(), config.planner.repeat_radius_m);
 }
 
+// Wedged where the sonar blocks every way out, the robot backs out along the path it came by.
+TEST(Reconstruction, TheRobotRetreatsTheWayItCame) {
+  ReconstructionConfig config;
+  config.grid_min = {-2, -2};
+  config.grid_max = {12, 10};
+  const Eigen::Isometry3d none = Eigen::Isometry3d::Identity();
+  Reconstruction loop(config);
+  const ReconstructionStep s0 = loop.add_scan(odometry_scan(3.0, 4.0, 0.2, none, 0.01, 1));
+  ASSERT_FALSE(s0.done);
+  EXPECT_TRUE(loop.retreat({3.0, 4.0}, 1.0).empty());  // it came by no path
+  const std::vector<Eigen::Vector2d> way = s0.path;
+  double length = 0.0;
+  for (std::size_t i = 1; i < way.size(); ++i) length += (way[i] - way[i - 1]).norm();
+  ASSERT_GT(length, 1.5);
+  const Eigen::Vector2d end = way.back(), d = way[way.size() - 2] - end;
+  ASSERT_FALSE(
+      loop.add_scan(odometry_scan(end.x(), end.y(), std::atan2(-d.y(), -d.x()), none, 0.01, 2))
+          .done);
+  const std::vector<Eigen::Vector2d> back = loop.retreat(end, 1.0);
+  ASSERT_GE(back.size(), 2u);
+  EXPECT_EQ(back.front(), end);
+  double driven = 0.0;
+  for (std::size_t i = 1; i < back.size(); ++i) driven += (back[i] - back[i - 1]).norm();
+  EXPECT_NEAR(driven, 1.0, 1e-6);
+  // Every point of it on the way in (to the registered pose's millimetres).
+  for (const Eigen::Vector2d& p : back) {
+    double nearest = 1e9;
+    for (std::size_t i = 1; i < way.size(); ++i) {
+      const Eigen::Vector2d a = way[i - 1], b = way[i];
+      const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      nearest = std::min(nearest, (a + t * (b - a) - p).norm());
+    }
+    EXPECT_LT(nearest, 0.01);
+  }
+}
+
 }  // namespace
 }  // namespace yawscan::core::reconstruct

@@ -264,6 +264,7 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
             {"blocked_s", run.blocked_s},
             {"replans", run.replans},
             {"legs_cut", run.legs_cut},
+            {"retreats", run.retreats},
             {"closest_person_m", std::isfinite(run.closest_person_m)
                                      ? nlohmann::json(run.closest_person_m)
                                      : nlohmann::json(nullptr)}}},

@@ -235,60 +235,84 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
     fc.sonars = base.sonars;
     fc.sonar_rim_m = base.sonar_rim_m;
     fc.half_width_m = base.sonar_rim_m - 0.5 * loop.config().hex_map.cell_m;
-    core::reconstruct::PathFollower follower(fc);
-    follower.follow(path);
-    double blocked_for = 0.0;
-    int replans = 0;
-    // A leg takes its length at the top speed and its turns; far longer means the follower never
-    // gets there (a safety stop: then the robot scans where it stands).
-    double length = 0.0;
-    for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
-    const double leg_limit_s = t + 600.0 + 10.0 * length / std::max(config.speed_m_s, 1e-3);
-    for (bool was_blocked = false;;) {
-      if (t > leg_limit_s) {
-        ++run.legs_cut;
-        const Eigen::Isometry3d belief = correction * planar(odom.x, odom.y, 0.0, odom.yaw);
-        loop.abandon_leg(belief.translation().head<2>(), follower.next_waypoint());
-        break;
-      }
-      if (t >= sonar_due) {
-        sonar_due = t + 1.0 / config.base.sonar_hz;
-        sonar = sonar_ranges(
-            base, planar(truth.x, truth.y, w.floor_z({truth.x, truth.y}), truth.yaw), t, sonar_seq);
-      }
+    const auto believed = [&] {
       const Eigen::Isometry3d belief = correction * planar(odom.x, odom.y, 0.0, odom.yaw);
-      const core::Pose2 at{belief.translation().x(), belief.translation().y(), yaw_of(belief)};
-      core::reconstruct::FollowCommand c = follower.command(at, sonar);
-      if (c.state == core::reconstruct::FollowState::kArrived) break;
-      const bool blocked = c.state == core::reconstruct::FollowState::kBlocked;
-      if (blocked && !was_blocked) ++run.sonar_stops;
-      was_blocked = blocked;
-      blocked_for = blocked ? blocked_for + period : 0.0;
-      if (blocked) run.blocked_s += period;
-      if (blocked && blocked_for >= config.wait_s) {
-        const Eigen::Vector2d from(at.x_m, at.y_m);
-        if (replans >= config.max_replans) loop.abandon_leg(from, follower.next_waypoint());
-        auto round = replans < config.max_replans
-                         ? loop.replan(from, follower.next_waypoint(), c.obstacles)
-                         : std::nullopt;
-        if (!round) {
-          ++run.legs_cut;
-          break;
+      return core::Pose2{belief.translation().x(), belief.translation().y(), yaw_of(belief)};
+    };
+    // Follows `way`; true when it reached its end. `leg`: the step's path (blocked, it waits and
+    // plans round, or gives the leg up); else a retreat (blocked, it stops there).
+    const auto follow = [&](std::vector<Eigen::Vector2d> way, bool leg) {
+      core::reconstruct::PathFollower follower(fc);
+      double length = 0.0;
+      for (std::size_t i = 1; i < way.size(); ++i) length += (way[i] - way[i - 1]).norm();
+      follower.follow(std::move(way));
+      double blocked_for = 0.0;
+      int replans = 0;
+      // A leg takes its length at the top speed and its turns; far longer means the follower never
+      // gets there (a safety stop: then the robot scans where it stands).
+      const double leg_limit_s = t + 600.0 + 10.0 * length / std::max(config.speed_m_s, 1e-3);
+      for (bool was_blocked = false;;) {
+        if (t > leg_limit_s) {
+          const core::Pose2 at = believed();
+          if (leg) {
+            ++run.legs_cut;
+            loop.abandon_leg({at.x_m, at.y_m}, follower.next_waypoint());
+          }
+          return false;
         }
-        ++replans;
-        ++run.replans;
-        follower.follow(std::move(*round));
-        blocked_for = 0.0;
+        if (t >= sonar_due) {
+          sonar_due = t + 1.0 / config.base.sonar_hz;
+          sonar =
+              sonar_ranges(base, planar(truth.x, truth.y, w.floor_z({truth.x, truth.y}), truth.yaw),
+                           t, sonar_seq);
+        }
+        const core::Pose2 at = believed();
+        core::reconstruct::FollowCommand c = follower.command(at, sonar);
+        if (c.state == core::reconstruct::FollowState::kArrived) return true;
+        const bool blocked = c.state == core::reconstruct::FollowState::kBlocked;
+        if (blocked && !was_blocked) ++run.sonar_stops;
+        was_blocked = blocked;
+        blocked_for = blocked ? blocked_for + period : 0.0;
+        if (blocked) run.blocked_s += period;
+        if (blocked && blocked_for >= config.wait_s) {
+          if (!leg) return false;
+          const Eigen::Vector2d from(at.x_m, at.y_m);
+          if (replans >= config.max_replans) loop.abandon_leg(from, follower.next_waypoint());
+          auto round = replans < config.max_replans
+                           ? loop.replan(from, follower.next_waypoint(), c.obstacles)
+                           : std::nullopt;
+          if (!round) {
+            ++run.legs_cut;
+            return false;
+          }
+          ++replans;
+          ++run.replans;
+          follower.follow(std::move(*round));
+          blocked_for = 0.0;
+        }
+        const auto command = drivers::can::decode_velocity(drivers::can::encode(
+            drivers::can::VelocityCommand{milli(c.v_m_s), milli(c.omega_rad_s), command_seq++,
+                                          c.state == core::reconstruct::FollowState::kBlocked
+                                              ? std::uint8_t(0)
+                                              : drivers::can::VelocityCommand::kDrive},
+            config.base.command_id));
+        const bool drive = command && (command->flags & drivers::can::VelocityCommand::kDrive);
+        move(drive ? command->omega_mrad_s * 1e-3 * period : 0.0,
+             drive ? command->v_mm_s * 1e-3 * period : 0.0);
       }
-      const auto command = drivers::can::decode_velocity(drivers::can::encode(
-          drivers::can::VelocityCommand{milli(c.v_m_s), milli(c.omega_rad_s), command_seq++,
-                                        c.state == core::reconstruct::FollowState::kBlocked
-                                            ? std::uint8_t(0)
-                                            : drivers::can::VelocityCommand::kDrive},
-          config.base.command_id));
-      const bool drive = command && (command->flags & drivers::can::VelocityCommand::kDrive);
-      move(drive ? command->omega_mrad_s * 1e-3 * period : 0.0,
-           drive ? command->v_mm_s * 1e-3 * period : 0.0);
+    };
+    // Given up before it got anywhere (every way out blocked: wedged under a desk, say), the
+    // robot backs out the way it came before the next scan, rather than scan there again.
+    if (!follow(path, true) && !path.empty()) {
+      const core::Pose2 at = believed();
+      const Eigen::Vector2d here(at.x_m, at.y_m);
+      if ((here - path.front()).norm() < config.retreat_if_m) {
+        const std::vector<Eigen::Vector2d> back = loop.retreat(here, config.retreat_m);
+        if (!back.empty()) {
+          ++run.retreats;
+          follow(back, false);
+        }
+      }
     }
   }
   run.time_s = t;

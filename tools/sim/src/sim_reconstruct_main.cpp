@@ -181,6 +181,7 @@ int main(int argc, char** argv) {
       {"sonar_stops", run.sonar_stops},
       {"replans", run.replans},
       {"legs_cut", run.legs_cut},
+      {"retreats", run.retreats},
       {"localisations_tried", run.localisations.size()},
       {"localisations_accepted", accepted},
       {"localisation_error_mean_m", accepted ? error_sum / double(accepted) : 0.0},

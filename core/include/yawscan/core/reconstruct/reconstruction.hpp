@@ -198,6 +198,11 @@ class Reconstruction {
   // The robot gives up the last step's path at `from` (as replan()'s): its target is never
   // proposed again, and the robot scans where it stands.
   void abandon_leg(const Eigen::Vector2d& from, std::size_t reached);
+  // Back the way the robot came to where it stands (the last scan's): from `from` along the path
+  // it drove there, reversed, for up to `length_m` (that track is free: it drove it); empty when it
+  // came by no path. For a robot the sonar stops on every way out (under a desk, the laser's scans
+  // seeing the top from beneath only).
+  std::vector<Eigen::Vector2d> retreat(const Eigen::Vector2d& from, double length_m) const;
 
   const std::vector<Cloud>& model() const { return model_; }  // registered, masked
   const std::vector<Eigen::Isometry3d>& poses() const { return poses_; }
@@ -268,6 +273,7 @@ class Reconstruction {
   std::size_t leg_start_ = 0;
   Eigen::Vector2d leg_end_{0, 0};     // the step's goal: its target, or its leg's end if cut
   Eigen::Vector2d leg_target_{0, 0};  // the position it was planned to (abandon_leg() rejects it)
+  std::vector<Eigen::Vector2d> arrived_by_;  // the track to the last scan's position
 };
 
 // The odometry's error bounds after driving a path of `driven_m` metres: `base` plus `per_m` per

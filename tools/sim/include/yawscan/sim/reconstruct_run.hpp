@@ -53,9 +53,11 @@ struct ReconstructRunConfig {
   double speed_m_s = 0.3;  // the follower's top speeds (its period: a drive scan's line)
   double turn_rad_s = 0.5;
   core::reconstruct::FollowerConfig follower;  // the rest of the follower's configuration
-  BaseSimConfig base;   // the sonar ring (on the rim: the loop's robot radius) and CAN ids
-  double wait_s = 3.0;  // blocked this long, the robot plans round what the sonar sees
-  int max_replans = 5;  // per leg; then it scans where it stands
+  BaseSimConfig base;         // the sonar ring (on the rim: the loop's robot radius) and CAN ids
+  double wait_s = 3.0;        // blocked this long, the robot plans round what the sonar sees
+  int max_replans = 5;        // per leg; then it scans where it stands
+  double retreat_if_m = 0.3;  // a leg given up this close to its start: the robot backs out ...
+  double retreat_m = 1.0;     // ... this far the way it came (Reconstruction::retreat)
   double odometry_scale_error = 0.02;      // distance driven reads this much long
   double odometry_yaw_error_rad_m = 0.01;  // heading error per metre driven
   std::uint32_t seed = 1;                  // the beams' noise
@@ -82,6 +84,7 @@ struct ReconstructRun {
   int sonar_stops = 0;     // times the sonar stopped the robot
   int replans = 0;         // paths planned round what it saw
   int legs_cut = 0;        // legs ended where the robot stood (no way round)
+  int retreats = 0;        // of those, given up at their start: it backed out the way it came
   double blocked_s = 0.0;  // standing for the sonar, in all
   // The nearest the robot drove at a person: their centre ahead of its, within its radius across
   // and outside its footprint, while its motion closed on them at least as much as theirs did
