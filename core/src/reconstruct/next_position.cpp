@@ -21,6 +21,11 @@ double rise(double x, double a, double b) {
 
 double wrap(double a) { return std::remainder(a, 2.0 * kPi); }
 
+// What a gain is worth in ranking positions: the gain, at most gain_saturation where set.
+double worth(double gain, const PlannerConfig& c) {
+  return c.gain_saturation > 0.0 ? std::min(gain, c.gain_saturation) : gain;
+}
+
 // f(θ) of a node: the open trees' triangles, at least closed_weight.
 double connection(const ScanNode& node, double theta, const PlannerConfig& c) {
   double open = 0.0;
@@ -105,7 +110,8 @@ std::vector<float> position_scores(const HexMap& map, const PlannerConfig& confi
     if (reliable <= 0.0) continue;
     const double driven = travel ? travel(p) : r;
     if (!std::isfinite(driven)) continue;
-    const double v = reliable * range_cost_weight(driven, config) * double(map.coverage[c]);
+    const double v =
+        worth(reliable * double(map.coverage[c]), config) * range_cost_weight(driven, config);
     e[c] = float(v);
     e_max = std::max(e_max, v);
   }
@@ -237,12 +243,25 @@ Plan TopologicalMap::next(const HexMap& map, const Travel& travel) const {
     plan.gain = gain;
     plan.node = int(nodes_.size()) - 1;
     plan.tree = tree_of(p - here);
+    if (config_.go_back == GoBack::kWhenWorthMore) {
+      const double way = travel ? travel(p) : (p - here).norm();
+      const Plan back = go_back(map, here, travel);
+      if (back.decision == Decision::kGoBack &&
+          back.score > worth(gain, config_) * range_cost_weight(way, config_))
+        return back;
+    }
     return plan;
   }
+  return go_back(map, here, travel);
+}
+
+Plan TopologicalMap::go_back(const HexMap& map, const Eigen::Vector2d& here,
+                             const Travel& travel) const {
   // A dead end: back to the nearest open tree — the kept candidate nearest to the robot (by
   // `travel` where given; those no path reaches come last, by the straight line, so that the loop
-  // rejects them), of whichever node keeps it.
-  std::pair<bool, double> best{true, 0.0};  // (no path, distance)
+  // rejects them), of whichever node keeps it; or the one whose gain now per way is largest.
+  Plan plan;
+  std::pair<bool, double> best{true, 0.0};  // (no path, distance or -gain per way)
   for (std::size_t i = 0; i < nodes_.size(); ++i)
     for (int t = 0; t < 8; ++t) {
       if (!nodes_[i].open[std::size_t(t)]) continue;
@@ -250,12 +269,21 @@ Plan TopologicalMap::next(const HexMap& map, const Travel& travel) const {
         if (repeats(k.position)) continue;
         const double line = (k.position - here).norm();
         const double d = travel ? travel(k.position) : line;
-        const std::pair<bool, double> key{!std::isfinite(d), std::isfinite(d) ? d : line};
+        const bool no_path = !std::isfinite(d);
+        double rank = no_path ? line : d, gain = k.gain, score = k.gain;
+        if (config_.go_back != GoBack::kNearest && !no_path) {
+          bool seen = false;
+          gain = gain_now(map, k, nodes_[i].position, config_, &seen);
+          if (!seen) gain = k.gain;
+          score = worth(gain, config_) * range_cost_weight(d, config_);
+          rank = -score;
+        }
+        const std::pair<bool, double> key{no_path, rank};
         if (plan.decision == Decision::kGoBack && key >= best) continue;
         plan.decision = Decision::kGoBack;
         plan.target = k.position;
-        plan.score = k.gain;
-        plan.gain = k.gain;
+        plan.score = no_path ? 0.0 : score;
+        plan.gain = gain;
         plan.node = int(i);
         plan.tree = t;
         best = key;

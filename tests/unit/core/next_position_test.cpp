@@ -2,7 +2,8 @@
 // two factors, equation 3's range cost (by the straight line or the path the robot would drive),
 // the 8 direction trees, equation 4's weighting of open directions, and the rules —
 // the best position, the second best when the best repeats a node, going back to the nearest open
-// tree (by the path) from a dead end, erasing trees by later scans, never proposing a rejected
+// tree (by the path) from a dead end, or to the one worth most per way, a saturated gain, erasing
+// trees by later scans, never proposing a rejected
 // target, stopping when no tree is left.
 #include "yawscan/core/reconstruct/next_position.hpp"
 
@@ -235,6 +236,71 @@ TEST(NextPosition, GoesBackToTheOpenTreeNearestByThePath) {
   const Plan blind = topo.next(second, none);
   EXPECT_EQ(blind.decision, Decision::kGoBack);
   EXPECT_NEAR((blind.target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
+}
+
+// Going back by worth: the kept candidate with the most to see now per way there (equation 3's
+// weight), not the nearest; with a saturated gain, near again; kWhenWorthMore before the current
+// node's own best too.
+TEST(NextPosition, GoesBackToTheOpenTreeWorthMostPerWay) {
+  HexMap first = flat_map({0, 0});
+  put(first, 0.0, 4.0, 2000.0f);  // north of node 0: much to see
+  put(first, 0.0, -3.0, 400.0f);  // south: little
+  put(first, 4.0, 0.0, 1000.0f);
+  // From (9, 0) both lie beyond a max_range_m of 9 m: a dead end. South is the nearer (9.5 m,
+  // 9.8 m).
+  HexMap second = flat_map({9.0, 0.0});
+  put(second, 0.0, 4.0, 2000.0f);
+  put(second, 0.0, -3.0, 400.0f);
+  const auto plan_with = [&](PlannerConfig c, const HexMap& at) {
+    TopologicalMap topo(c);
+    topo.add_scan(first);
+    topo.add_scan(at);
+    return topo.next(at);
+  };
+  PlannerConfig nearest;
+  nearest.max_range_m = 9.0;
+  PlannerConfig worth = nearest, saturated = nearest, before_best = nearest;
+  worth.go_back = GoBack::kGainPerWay;
+  saturated.go_back = GoBack::kGainPerWay;
+  saturated.gain_saturation = 300.0;  // both count 300: the nearer wins
+  before_best.go_back = GoBack::kWhenWorthMore;
+  const Plan n = plan_with(nearest, second);
+  EXPECT_EQ(n.decision, Decision::kGoBack);
+  EXPECT_NEAR((n.target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
+  const Plan w = plan_with(worth, second);
+  EXPECT_EQ(w.decision, Decision::kGoBack);
+  EXPECT_NEAR((w.target - Eigen::Vector2d(0.0, 4.0)).norm(), 0.0, 0.1);
+  EXPECT_NEAR(w.gain, 2000.0, 1e-3);  // the latest map's S near it, R(4 m) = 1 from node 0
+  EXPECT_NEAR(w.score, 2000.0 * range_cost_weight(std::hypot(9.0, 4.0), worth), 1.0);
+  EXPECT_NEAR((plan_with(saturated, second).target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
+  // A little to see 3 m north of the robot: 200 * 6 / 9 = 133 per way against north's 757.
+  HexMap little = second;
+  put(little, 9.0, 3.0, 200.0f);
+  const Plan own = plan_with(worth, little);
+  EXPECT_EQ(own.decision, Decision::kBest);
+  EXPECT_NEAR((own.target - Eigen::Vector2d(9.0, 3.0)).norm(), 0.0, 0.1);
+  const Plan back = plan_with(before_best, little);
+  EXPECT_EQ(back.decision, Decision::kGoBack);
+  EXPECT_NEAR((back.target - Eigen::Vector2d(0.0, 4.0)).norm(), 0.0, 0.1);
+  put(little, 9.0, 3.0, 1500.0f);  // 1,000 per way: the robot's own best stands
+  EXPECT_EQ(plan_with(before_best, little).decision, Decision::kBest);
+}
+
+// A saturated gain in equation 3: above it every position is worth the same, the nearest wins.
+TEST(NextPosition, ASaturatedGainLetsTheNearerPositionWin) {
+  HexMap m = flat_map({0, 0});
+  put(m, 3.0, 0.0, 1000.0f);
+  put(m, 0.0, 6.0, 1400.0f);  // 700 against 667 per way: the far one, unsaturated
+  PlannerConfig c;
+  TopologicalMap plain(c);
+  plain.add_scan(m);
+  EXPECT_NEAR((plain.next(m).target - Eigen::Vector2d(0.0, 6.0)).norm(), 0.0, 0.1);
+  c.gain_saturation = 800.0;  // 533 against 400
+  TopologicalMap saturated(c);
+  saturated.add_scan(m);
+  const Plan p = saturated.next(m);
+  EXPECT_NEAR((p.target - Eigen::Vector2d(3.0, 0.0)).norm(), 0.0, 0.1);
+  EXPECT_NEAR(p.gain, 1000.0, 1e-3);  // the gain itself is not limited
 }
 
 TEST(NextPosition, LaterScansEraseKeptCandidatesAndTheLoopStops) {

@@ -50,6 +50,15 @@ int main(int argc, char** argv) {
                  "a scan's time as metres driven: eq. 3 weighs a position r away by "
                  "scan_cost / (r + scan_cost); 0: not at all")
       ->capture_default_str();
+  std::string go_back = "nearest";
+  app.add_option("--go-back", go_back,
+                 "from a dead end to the nearest kept candidate (paper 000 §6.2) or to the one "
+                 "with the largest gain per way (eq. 3's weight)")
+      ->check(CLI::IsMember({"nearest", "gain", "worth"}))
+      ->capture_default_str();
+  app.add_option("--gain-saturation", loop.planner.gain_saturation,
+                 "ranking positions, a gain counts at most this much (0: no limit)")
+      ->capture_default_str();
   bool by_line = false;
   app.add_flag("--plan-by-line", by_line,
                "the planner's ways by the straight line, not the mobility grid's paths");
@@ -111,6 +120,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "yawscan-sim-reconstruct: %s\n", world.error().message.c_str());
     return 2;
   }
+  loop.planner.go_back = go_back == "gain"    ? core::reconstruct::GoBack::kGainPerWay
+                         : go_back == "worth" ? core::reconstruct::GoBack::kWhenWorthMore
+                                              : core::reconstruct::GoBack::kNearest;
   loop.strategy = strategy == "paper" ? core::reconstruct::Strategy::kPaper
                                       : core::reconstruct::Strategy::kFrontier;
   sim::span_walls(loop, *world);

@@ -33,6 +33,8 @@
 
 namespace yawscan::core::reconstruct {
 
+enum class GoBack : std::uint8_t { kNearest, kGainPerWay, kWhenWorthMore };
+
 struct PlannerConfig {
   double reliable_range_m = 6.0;  // range reliability 1 up to here ...
   double max_range_m = 12.0;      // ... and 0 from here
@@ -46,6 +48,13 @@ struct PlannerConfig {
   // as long as driving `scan_cost_m` (19.2 s at 0.3 m/s); E weighs R·S by
   // scan_cost_m / (d + scan_cost_m), the gain per time. 0: E is R·S alone.
   double scan_cost_m = 6.0;
+  // Going back from a dead end: to the nearest kept candidate (§6.2's rule, kNearest), or to the
+  // one whose gain now (the latest map's S near it times R from its node) weighed by the way
+  // there, as equation 3 weighs a position, is largest (kGainPerWay); kWhenWorthMore also goes
+  // back so before the current node's best when that is worth more per way.
+  GoBack go_back = GoBack::kNearest;
+  // Ranking positions, a gain counts at most this much (0: no limit).
+  double gain_saturation = 0.0;
 };
 
 // R(r) and its two factors.
@@ -105,6 +114,7 @@ class TopologicalMap {
   const PlannerConfig& config() const { return config_; }
 
  private:
+  Plan go_back(const HexMap& map, const Eigen::Vector2d& here, const Travel& travel) const;
   bool repeats(const Eigen::Vector2d& p) const;
   void forget_candidates_near(const Eigen::Vector2d& p);
   PlannerConfig config_;
