@@ -73,6 +73,7 @@ double reliable_range_weight(double r, const PlannerConfig& c) {
 }
 
 double range_cost_weight(double driven_m, const PlannerConfig& c) {
+  if (c.way_decay_per_m > 0.0) return std::exp(-c.way_decay_per_m * std::max(0.0, driven_m));
   return c.scan_cost_m > 0.0 ? c.scan_cost_m / (std::max(0.0, driven_m) + c.scan_cost_m) : 1.0;
 }
 

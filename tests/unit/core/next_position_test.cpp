@@ -125,6 +125,24 @@ TEST(NextPosition, ANearPositionBeatsAFarOneWithALittleMoreToSee) {
   EXPECT_NEAR(e3[std::size_t(m.cell_of(0.0, 6.0))], 600.0 / 666.67, 1e-3);
 }
 
+// NBVP's weight instead, exp(-λ·d): far positions fall off much faster than by the gain per time.
+TEST(NextPosition, AnExponentialWayWeightKeepsTheRobotNear) {
+  HexMap m = flat_map({0, 0});
+  put(m, 3.0, 0.0, 1000.0f);
+  put(m, 0.0, 6.0, 1400.0f);  // by the gain per time the far one wins (700 against 667)
+  PlannerConfig c;
+  c.way_decay_per_m = 0.25;  // 1000 * e^-0.75 = 472 against 1400 * e^-1.5 = 312
+  TopologicalMap decayed(c);
+  decayed.add_scan(m);
+  EXPECT_NEAR((decayed.next(m).target - Eigen::Vector2d(3.0, 0.0)).norm(), 0.0, 0.1);
+  EXPECT_NEAR(range_cost_weight(3.0, c), std::exp(-0.75), 1e-12);
+  EXPECT_NEAR(range_cost_weight(-1.0, c), 1.0, 1e-12);
+  put(m, 0.0, 6.0, 3200.0f);  // 714: worth the way again
+  TopologicalMap again(c);
+  again.add_scan(m);
+  EXPECT_NEAR((again.next(m).target - Eigen::Vector2d(0.0, 6.0)).norm(), 0.0, 0.1);
+}
+
 // With the path the robot would drive: a room behind a wall is as far as the way round, and a
 // position no path reaches is never proposed.
 TEST(NextPosition, ThePathsLengthIsTheRangesCost) {

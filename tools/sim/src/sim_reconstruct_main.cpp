@@ -56,6 +56,9 @@ int main(int argc, char** argv) {
                  "with the largest gain per way (eq. 3's weight)")
       ->check(CLI::IsMember({"nearest", "gain", "worth"}))
       ->capture_default_str();
+  app.add_option("--way-decay", loop.planner.way_decay_per_m,
+                 "> 0: eq. 3 weighs a position d away by exp(-way_decay * d) instead (1/m)")
+      ->capture_default_str();
   app.add_option("--gain-saturation", loop.planner.gain_saturation,
                  "ranking positions, a gain counts at most this much (0: no limit)")
       ->capture_default_str();

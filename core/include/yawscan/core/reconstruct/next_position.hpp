@@ -48,6 +48,8 @@ struct PlannerConfig {
   // as long as driving `scan_cost_m` (19.2 s at 0.3 m/s); E weighs R·S by
   // scan_cost_m / (d + scan_cost_m), the gain per time. 0: E is R·S alone.
   double scan_cost_m = 6.0;
+  // > 0: E weighs R·S by exp(−way_decay_per_m · d) instead (NBVP's gain·e^(−λ·cost)).
+  double way_decay_per_m = 0.0;
   // Going back from a dead end: to the nearest kept candidate (§6.2's rule, kNearest), or to the
   // one whose gain now (the latest map's S near it times R from its node) weighed by the way
   // there, as equation 3 weighs a position, is largest (kGainPerWay); kWhenWorthMore also goes
@@ -62,7 +64,7 @@ double range_reliability(double r, const PlannerConfig& c);
 double overlap_reliability(double r, const PlannerConfig& c);
 double reliable_range_weight(double r, const PlannerConfig& c);
 // Equation 3's weight of the way there, `driven_m` long: scan_cost_m / (driven_m + scan_cost_m)
-// (1 when scan_cost_m is 0).
+// (1 when scan_cost_m is 0), or exp(−way_decay_per_m · driven_m) where that is set.
 double range_cost_weight(double driven_m, const PlannerConfig& c);
 
 struct Candidate {
