@@ -58,6 +58,16 @@ TEST(ReconstructCommand, ReconstructsTheBoxRoomByItselfAndScoresIt) {
   ASSERT_EQ(j["per_scan"].size(), std::size_t(j["scans"].get<int>()));
   EXPECT_NEAR(j["per_scan"].back()["covered_after"].get<double>(), j["covered"].get<double>(),
               1e-9);
+  // The path before each scan is what the robot drove (run.json's), not the sum of the plans: it
+  // starts at 0, grows, and the last scan, after which the robot stood, has the whole run's.
+  double before = 0.0;
+  for (const auto& scan : j["per_scan"]) {
+    EXPECT_GE(scan["path_before_m"].get<double>(), before);
+    before = scan["path_before_m"].get<double>();
+  }
+  EXPECT_EQ(j["per_scan"].front()["path_before_m"].get<double>(), 0.0);
+  EXPECT_NEAR(before, j["path_m"].get<double>(), 1e-9);
+  EXPECT_GT(before, 1.0);
 
   // The holes as a cloud: the visible samples no point covers (fewer than 5 % of the ~10 cm
   // samples of a room > 40 m2; a 10 cm sample spans 0.01 m2).

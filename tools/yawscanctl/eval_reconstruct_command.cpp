@@ -108,10 +108,12 @@ int score(const Options& o) {
     if (!written) return fail(written.error().message);
   }
   const double path_m = run.value("path_m", 0.0);
-  // The path driven after each scan (its planned path; the next scan stands at its end).
+  // The path driven before each scan: as the run recorded it where it did, else the sum of the
+  // planned paths (a leg replanned round an obstacle or cut short differs from its plan).
   std::vector<double> path_after;
   double driven = 0.0;
   for (const auto& scan : run["per_scan"]) {
+    if (scan.contains("path_before_m")) driven = scan["path_before_m"].get<double>();
     path_after.push_back(driven);
     if (!scan.contains("path")) continue;
     const auto& p = scan["path"];

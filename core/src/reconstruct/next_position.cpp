@@ -111,8 +111,10 @@ std::vector<float> position_scores(const HexMap& map, const PlannerConfig& confi
     if (reliable <= 0.0) continue;
     const double driven = travel ? travel(p) : r;
     if (!std::isfinite(driven)) continue;
-    const double v =
-        worth(reliable * double(map.coverage[c]), config) * range_cost_weight(driven, config);
+    const double w = range_cost_weight(driven, config);
+    const double v = config.gain_saturation > 0.0
+                         ? worth(reliable * double(map.coverage[c]), config) * w
+                         : reliable * w * double(map.coverage[c]);
     e[c] = float(v);
     e_max = std::max(e_max, v);
   }
@@ -245,10 +247,14 @@ Plan TopologicalMap::next(const HexMap& map, const Travel& travel) const {
     plan.node = int(nodes_.size()) - 1;
     plan.tree = tree_of(p - here);
     if (config_.go_back == GoBack::kWhenWorthMore) {
+      // Weighed as a kept candidate is (gain_now: the best S within 3 cells, S being computed
+      // on every stride-th cell only), so that neither side is favoured.
+      bool seen = false;
+      const double now = gain_now(map, {p, gain}, here, config_, &seen);
       const double way = travel ? travel(p) : (p - here).norm();
       const Plan back = go_back(map, here, travel);
       if (back.decision == Decision::kGoBack &&
-          back.score > worth(gain, config_) * range_cost_weight(way, config_))
+          back.score > worth(seen ? now : gain, config_) * range_cost_weight(way, config_))
         return back;
     }
     return plan;
@@ -283,7 +289,7 @@ Plan TopologicalMap::go_back(const HexMap& map, const Eigen::Vector2d& here,
         if (plan.decision == Decision::kGoBack && key >= best) continue;
         plan.decision = Decision::kGoBack;
         plan.target = k.position;
-        plan.score = no_path ? 0.0 : score;
+        plan.score = score;
         plan.gain = gain;
         plan.node = int(i);
         plan.tree = t;

@@ -267,7 +267,7 @@ TEST(NextPosition, GoesBackToTheOpenTreeWorthMostPerWay) {
   // From (9, 0) both lie beyond a max_range_m of 9 m: a dead end. South is the nearer (9.5 m,
   // 9.8 m).
   HexMap second = flat_map({9.0, 0.0});
-  put(second, 0.0, 4.0, 2000.0f);
+  put(second, 0.0, 4.0, 1000.0f);  // half seen since: 1000 * 6 / 15.8 = 378 per way, south 155
   put(second, 0.0, -3.0, 400.0f);
   const auto plan_with = [&](PlannerConfig c, const HexMap& at) {
     TopologicalMap topo(c);
@@ -288,10 +288,10 @@ TEST(NextPosition, GoesBackToTheOpenTreeWorthMostPerWay) {
   const Plan w = plan_with(worth, second);
   EXPECT_EQ(w.decision, Decision::kGoBack);
   EXPECT_NEAR((w.target - Eigen::Vector2d(0.0, 4.0)).norm(), 0.0, 0.1);
-  EXPECT_NEAR(w.gain, 2000.0, 1e-3);  // the latest map's S near it, R(4 m) = 1 from node 0
-  EXPECT_NEAR(w.score, 2000.0 * range_cost_weight(std::hypot(9.0, 4.0), worth), 1.0);
+  EXPECT_NEAR(w.gain, 1000.0, 1e-3);  // the latest map's S near it, R(4 m) = 1 from node 0
+  EXPECT_NEAR(w.score, 1000.0 * range_cost_weight(std::hypot(9.0, 4.0), worth), 1.0);
   EXPECT_NEAR((plan_with(saturated, second).target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
-  // A little to see 3 m north of the robot: 200 * 6 / 9 = 133 per way against north's 757.
+  // A little to see 3 m north of the robot: 200 * 6 / 9 = 133 per way against north's 378.
   HexMap little = second;
   put(little, 9.0, 3.0, 200.0f);
   const Plan own = plan_with(worth, little);

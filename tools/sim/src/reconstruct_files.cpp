@@ -197,6 +197,7 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
     nlohmann::json j = {
         {"scan", s.scan},
         {"t_s", r.time_s},
+        {"path_before_m", r.path_before_m},
         {"truth", pose_json(r.truth)},
         {"odometry", pose_json(r.odometry)},
         {"guess", pose_json(s.guess)},

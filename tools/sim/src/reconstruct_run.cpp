@@ -150,6 +150,7 @@ ReconstructRun run_reconstruction(const world::RayCaster& caster,
     rec.truth = true_pose;
     rec.odometry = odom_pose;
     rec.time_s = t;
+    rec.path_before_m = run.path_m;
     rec.step = loop.add_scan(seen);
     rec.registered = rec.step.pose;
     t += scan_duration_s(config.scan);

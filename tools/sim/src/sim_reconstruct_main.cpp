@@ -52,8 +52,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   std::string go_back = "nearest";
   app.add_option("--go-back", go_back,
-                 "from a dead end to the nearest kept candidate (paper 000 §6.2) or to the one "
-                 "with the largest gain per way (eq. 3's weight)")
+                 "from a dead end to the nearest kept candidate (nearest: paper 000 §6.2), to "
+                 "the one with the largest gain per way (gain: eq. 3's weight), or that also "
+                 "before the current node's best when worth more (worth)")
       ->check(CLI::IsMember({"nearest", "gain", "worth"}))
       ->capture_default_str();
   app.add_option("--way-decay", loop.planner.way_decay_per_m,

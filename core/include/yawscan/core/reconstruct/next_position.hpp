@@ -84,9 +84,11 @@ const char* to_string(Decision d);
 struct Plan {
   Decision decision = Decision::kStop;
   Eigen::Vector2d target{0, 0};
-  double score = 0.0;  // eq. 4's E at the target (kGoBack: the kept candidate's gain)
-  double gain = 0.0;   // R·S at the target
-  int node = -1;       // the node whose tree the target comes from
+  // Eq. 4's E at the target; kGoBack: the kept candidate's gain (kNearest) or its gain now per
+  // way (kGainPerWay, kWhenWorthMore; its stored gain where no path reaches it).
+  double score = 0.0;
+  double gain = 0.0;  // R·S at the target
+  int node = -1;      // the node whose tree the target comes from
   int tree = -1;
 };
 

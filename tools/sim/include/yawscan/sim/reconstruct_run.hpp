@@ -65,7 +65,8 @@ struct ReconstructRunConfig {
 
 struct ScanRecord {
   Eigen::Isometry3d truth, odometry, registered;
-  double time_s = 0.0;  // when the scan started
+  double time_s = 0.0;         // when the scan started
+  double path_before_m = 0.0;  // driven (true) before it, replans and retreats included
   core::reconstruct::ReconstructionStep step;
 };
 
