@@ -277,7 +277,10 @@ Plan TopologicalMap::go_back(const HexMap& map, const Eigen::Vector2d& here,
         const double line = (k.position - here).norm();
         const double d = travel ? travel(k.position) : line;
         const bool no_path = !std::isfinite(d);
-        double rank = no_path ? line : d, gain = k.gain, score = k.gain;
+        // One no path reaches scores nothing when ranked by worth (going back to it instead of a
+        // reachable best would only have it rejected).
+        double rank = no_path ? line : d, gain = k.gain;
+        double score = config_.go_back == GoBack::kNearest ? k.gain : 0.0;
         if (config_.go_back != GoBack::kNearest && !no_path) {
           bool seen = false;
           gain = gain_now(map, k, nodes_[i].position, config_, &seen);

@@ -302,6 +302,28 @@ TEST(NextPosition, GoesBackToTheOpenTreeWorthMostPerWay) {
   EXPECT_NEAR((back.target - Eigen::Vector2d(0.0, 4.0)).norm(), 0.0, 0.1);
   put(little, 9.0, 3.0, 1500.0f);  // 1,000 per way: the robot's own best stands
   EXPECT_EQ(plan_with(before_best, little).decision, Decision::kBest);
+  // No path back to either kept candidate: however much they promise, the reachable best.
+  put(little, 9.0, 3.0, 200.0f);
+  TopologicalMap walled(before_best);
+  walled.add_scan(first);
+  walled.add_scan(little);
+  const Travel near_only = [](const Eigen::Vector2d& q) {
+    return q.x() > 5.0 ? (q - Eigen::Vector2d(9.0, 0.0)).norm()
+                       : std::numeric_limits<double>::infinity();
+  };
+  const Plan stay = walled.next(little, near_only);
+  EXPECT_EQ(stay.decision, Decision::kBest);
+  EXPECT_NEAR((stay.target - Eigen::Vector2d(9.0, 3.0)).norm(), 0.0, 0.1);
+  // ... and from a dead end the nearest of them by the line, scored nothing, for the loop to
+  // reject.
+  PlannerConfig by_worth = worth;
+  TopologicalMap dead(by_worth);
+  dead.add_scan(first);
+  dead.add_scan(second);
+  const Plan blind = dead.next(second, near_only);
+  EXPECT_EQ(blind.decision, Decision::kGoBack);
+  EXPECT_NEAR((blind.target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
+  EXPECT_EQ(blind.score, 0.0);
 }
 
 // A saturated gain in equation 3: above it every position is worth the same, the nearest wins.

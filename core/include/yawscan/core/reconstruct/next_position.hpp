@@ -85,7 +85,7 @@ struct Plan {
   Decision decision = Decision::kStop;
   Eigen::Vector2d target{0, 0};
   // Eq. 4's E at the target; kGoBack: the kept candidate's gain (kNearest) or its gain now per
-  // way (kGainPerWay, kWhenWorthMore; its stored gain where no path reaches it).
+  // way (kGainPerWay, kWhenWorthMore; 0 where no path reaches it).
   double score = 0.0;
   double gain = 0.0;  // R·S at the target
   int node = -1;      // the node whose tree the target comes from
