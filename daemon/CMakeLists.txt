@@ -15,6 +15,8 @@ yawscan_library(yawscan_daemon
               spdlog::spdlog Threads::Threads
   PRIVATE_DEPS PkgConfig::SYSTEMD yaml-cpp)
 target_compile_definitions(yawscan_daemon PRIVATE YAWSCAN_VERSION="${PROJECT_VERSION}")
+# Most of the daemon's sources reach nlohmann/json and spdlog through its headers: parsed once.
+target_precompile_headers(yawscan_daemon PRIVATE <nlohmann/json.hpp> <spdlog/spdlog.h>)
 
 add_executable(yawscand src/main.cpp)
 target_link_libraries(yawscand PRIVATE yawscan_daemon CLI11::CLI11)

@@ -12,3 +12,8 @@ yawscan_library(yawscan_drivers
     src/map2d/carmen_log.cpp src/map2d/line_map_files.cpp src/png_image.cpp
   PUBLIC_DEPS yawscan_core
   PRIVATE_DEPS PkgConfig::MODBUS PkgConfig::GPIOD nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB)
+# With the common precompiled header g++ 12 reports -Warray-bounds and -Wstringop-overread false
+# positives in libstdc++'s std::string moves inside tl::expected<..., core::Error> in these two (the
+# locations lose their system-header status): they parse their headers themselves.
+set_source_files_properties(src/lms/lms_host.cpp src/map2d/carmen_log.cpp
+  PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

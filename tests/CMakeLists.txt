@@ -56,13 +56,14 @@ if(NOT YAWSCAN_BUILD_TESTS)
   return()
 endif()
 
-# GoogleTest and GoogleMock parsed once per build tree, not once per test binary: every test reuses
-# this target's precompiled header.
+# GoogleTest, GoogleMock and the common headers (YAWSCAN_PCH_HEADERS) parsed once per build tree,
+# not once per test binary: every test reuses this target's precompiled header.
 add_library(yawscan_test_pch OBJECT pch_anchor.cpp)
-target_link_libraries(yawscan_test_pch PRIVATE GTest::gtest GTest::gmock)
+target_link_libraries(yawscan_test_pch PRIVATE GTest::gtest GTest::gmock yawscan_core)
 yawscan_test_definitions(yawscan_test_pch)
 yawscan_target_options(yawscan_test_pch)
-target_precompile_headers(yawscan_test_pch PRIVATE <gtest/gtest.h> <gmock/gmock.h>)
+target_precompile_headers(yawscan_test_pch PRIVATE <gtest/gtest.h> <gmock/gmock.h>
+  ${YAWSCAN_PCH_HEADERS})
 
 add_subdirectory(unit)
 if(NOT YAWSCAN_CORE_ONLY)

@@ -11,7 +11,7 @@ target_link_libraries(yawscanctl PRIVATE yawscan_daemon yawscan_config yawscan_d
   CLI11::CLI11)
 yawscan_target_options(yawscanctl)
 # CLI11 2.1 and nlohmann/json are header-only and slow to parse: once per build, not per command.
-target_precompile_headers(yawscanctl PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>)
+target_precompile_headers(yawscanctl PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> ${YAWSCAN_PCH_HEADERS})
 install(TARGETS yawscanctl RUNTIME DESTINATION bin)
 
 add_subdirectory(bench)
