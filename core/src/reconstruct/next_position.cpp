@@ -58,6 +58,14 @@ double gain_now(const HexMap& map, const Candidate& k, const Eigen::Vector2d& no
   return s * reliable_range_weight((k.position - node).norm(), c);
 }
 
+// Kept candidates' gain now where the latest map sees them, else the gain they were kept with.
+double kept_gain(const HexMap& map, const Candidate& k, const Eigen::Vector2d& node,
+                 const PlannerConfig& c) {
+  bool seen = false;
+  const double g = gain_now(map, k, node, c, &seen);
+  return seen ? g : k.gain;
+}
+
 }  // namespace
 
 double range_reliability(double r, const PlannerConfig& c) {
@@ -224,6 +232,8 @@ Plan TopologicalMap::next(const HexMap& map, const Travel& travel) const {
   const Eigen::Vector2d here = current.position;
   // Equation 4 over the current scan; the best cell in an open tree that does not repeat.
   const std::vector<float> e = position_scores(map, config_, &current, travel);
+  const double floor = gain_floor(map, e, travel);
+  plan.exploring = floor > config_.min_gain;
   std::vector<std::size_t> order;
   for (std::size_t c = 0; c < e.size(); ++c)
     if (e[c] > 0.0f) order.push_back(c);
@@ -234,7 +244,7 @@ Plan TopologicalMap::next(const HexMap& map, const Travel& travel) const {
     const std::size_t c = order[rank];
     const Eigen::Vector2d p = map.centre(int(c));
     const double gain = reliable_range_weight((p - here).norm(), config_) * double(map.coverage[c]);
-    if (gain < config_.min_gain) continue;
+    if (gain < floor) continue;
     if (repeats(p)) {
       best_repeated = true;
       continue;
@@ -252,28 +262,57 @@ Plan TopologicalMap::next(const HexMap& map, const Travel& travel) const {
       bool seen = false;
       const double now = gain_now(map, {p, gain}, here, config_, &seen);
       const double way = travel ? travel(p) : (p - here).norm();
-      const Plan back = go_back(map, here, travel);
+      const Plan back = go_back(map, here, travel, floor);
       if (back.decision == Decision::kGoBack &&
           back.score > worth(seen ? now : gain, config_) * range_cost_weight(way, config_))
         return back;
     }
     return plan;
   }
-  return go_back(map, here, travel);
+  return go_back(map, here, travel, floor);
 }
 
-Plan TopologicalMap::go_back(const HexMap& map, const Eigen::Vector2d& here,
-                             const Travel& travel) const {
+double TopologicalMap::gain_floor(const HexMap& map, const std::vector<float>& e,
+                                  const Travel& travel) const {
+  if (config_.explore_gain <= config_.min_gain) return config_.min_gain;
+  const ScanNode& current = nodes_.back();
+  for (std::size_t c = 0; c < e.size(); ++c) {
+    if (e[c] <= 0.0f) continue;
+    const Eigen::Vector2d p = map.centre(int(c));
+    const double gain =
+        reliable_range_weight((p - current.position).norm(), config_) * double(map.coverage[c]);
+    if (gain >= config_.explore_gain && current.open[std::size_t(tree_of(p - current.position))] &&
+        !repeats(p))
+      return config_.explore_gain;
+  }
+  for (const ScanNode& n : nodes_)
+    for (int t = 0; t < 8; ++t) {
+      if (!n.open[std::size_t(t)]) continue;
+      for (const Candidate& k : n.candidates[std::size_t(t)]) {
+        if (repeats(k.position) || (travel && !std::isfinite(travel(k.position)))) continue;
+        if (kept_gain(map, k, n.position, config_) >= config_.explore_gain)
+          return config_.explore_gain;
+      }
+    }
+  return config_.min_gain;
+}
+
+Plan TopologicalMap::go_back(const HexMap& map, const Eigen::Vector2d& here, const Travel& travel,
+                             double floor) const {
   // A dead end: back to the nearest open tree — the kept candidate nearest to the robot (by
   // `travel` where given; those no path reaches come last, by the straight line, so that the loop
   // rejects them), of whichever node keeps it; or the one whose gain now per way is largest.
+  // While exploring (floor above min_gain) only the candidates worth the floor now.
   Plan plan;
+  plan.exploring = floor > config_.min_gain;
   std::pair<bool, double> best{true, 0.0};  // (no path, distance or -gain per way)
   for (std::size_t i = 0; i < nodes_.size(); ++i)
     for (int t = 0; t < 8; ++t) {
       if (!nodes_[i].open[std::size_t(t)]) continue;
       for (const Candidate& k : nodes_[i].candidates[std::size_t(t)]) {
         if (repeats(k.position)) continue;
+        if (floor > config_.min_gain && kept_gain(map, k, nodes_[i].position, config_) < floor)
+          continue;
         const double line = (k.position - here).norm();
         const double d = travel ? travel(k.position) : line;
         const bool no_path = !std::isfinite(d);
@@ -282,9 +321,7 @@ Plan TopologicalMap::go_back(const HexMap& map, const Eigen::Vector2d& here,
         double rank = no_path ? line : d, gain = k.gain;
         double score = config_.go_back == GoBack::kNearest ? k.gain : 0.0;
         if (config_.go_back != GoBack::kNearest && !no_path) {
-          bool seen = false;
-          gain = gain_now(map, k, nodes_[i].position, config_, &seen);
-          if (!seen) gain = k.gain;
+          gain = kept_gain(map, k, nodes_[i].position, config_);
           score = worth(gain, config_) * range_cost_weight(d, config_);
           rank = -score;
         }

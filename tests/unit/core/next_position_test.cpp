@@ -2,7 +2,8 @@
 // two factors, equation 3's range cost (by the straight line or the path the robot would drive),
 // the 8 direction trees, equation 4's weighting of open directions, and the rules —
 // the best position, the second best when the best repeats a node, going back to the nearest open
-// tree (by the path) from a dead end, or to the one worth most per way, a saturated gain, erasing
+// tree (by the path) from a dead end, or to the one worth most per way, a saturated gain,
+// exploration before detail, erasing
 // trees by later scans, never proposing a rejected
 // target, stopping when no tree is left.
 #include "yawscan/core/reconstruct/next_position.hpp"
@@ -341,6 +342,63 @@ TEST(NextPosition, ASaturatedGainLetsTheNearerPositionWin) {
   const Plan p = saturated.next(m);
   EXPECT_NEAR((p.target - Eigen::Vector2d(3.0, 0.0)).norm(), 0.0, 0.1);
   EXPECT_NEAR(p.gain, 1000.0, 1e-3);  // the gain itself is not limited
+}
+
+// Exploration before detail: while a position with explore_gain is left, here or kept by an open
+// tree, the smaller ones are passed over; they are taken once none is left.
+TEST(NextPosition, ExploresBeforeDetail) {
+  HexMap m = flat_map({0, 0});
+  put(m, 3.0, 0.0, 300.0f);    // a corner: 300 * 6 / 9 = 200 per way
+  put(m, -8.0, 0.0, 1000.0f);  // a room: R(8 m) = 0.75, 750 * 6 / 14 = 321 per way
+  PlannerConfig c;
+  c.way_decay_per_m = 0.5;  // 300 * e^-1.5 = 67 against 750 * e^-4 = 14: the corner first
+  PlannerConfig explore = c;
+  explore.explore_gain = 700.0;
+  const auto plan_with = [](const PlannerConfig& config, const HexMap& map) {
+    TopologicalMap topo(config);
+    topo.add_scan(map);
+    return topo.next(map);
+  };
+  const Plan plain = plan_with(c, m);
+  EXPECT_NEAR((plain.target - Eigen::Vector2d(3.0, 0.0)).norm(), 0.0, 0.1);
+  EXPECT_FALSE(plain.exploring);
+  const Plan first = plan_with(explore, m);
+  EXPECT_EQ(first.decision, Decision::kBest);
+  EXPECT_TRUE(first.exploring);
+  EXPECT_NEAR((first.target - Eigen::Vector2d(-8.0, 0.0)).norm(), 0.0, 0.1);
+  EXPECT_NEAR(first.gain, 750.0, 1e-3);
+  explore.explore_gain = 800.0;  // nothing worth it left: the corner
+  const Plan detail = plan_with(explore, m);
+  EXPECT_FALSE(detail.exploring);
+  EXPECT_NEAR((detail.target - Eigen::Vector2d(3.0, 0.0)).norm(), 0.0, 0.1);
+
+  // Going back from a dead end at (9, 0) (both of node 0's candidates beyond max_range_m): to the
+  // nearest kept candidate (south, 400) unless one worth explore_gain now is left (north, 1000 in
+  // the latest map).
+  HexMap start = flat_map({0, 0});
+  put(start, 0.0, 4.0, 2000.0f);
+  put(start, 0.0, -3.0, 400.0f);
+  HexMap end = flat_map({9.0, 0.0});
+  put(end, 0.0, 4.0, 1000.0f);
+  put(end, 0.0, -3.0, 400.0f);
+  const auto back_with = [&](const PlannerConfig& config) {
+    TopologicalMap topo(config);
+    topo.add_scan(start);
+    topo.add_scan(end);
+    return topo.next(end);
+  };
+  PlannerConfig nearest;
+  nearest.max_range_m = 9.0;
+  const Plan south = back_with(nearest);
+  EXPECT_EQ(south.decision, Decision::kGoBack);
+  EXPECT_NEAR((south.target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
+  nearest.explore_gain = 900.0;
+  const Plan north = back_with(nearest);
+  EXPECT_EQ(north.decision, Decision::kGoBack);
+  EXPECT_TRUE(north.exploring);
+  EXPECT_NEAR((north.target - Eigen::Vector2d(0.0, 4.0)).norm(), 0.0, 0.1);
+  nearest.explore_gain = 1100.0;  // north kept 2000, but the latest map shows 1000 left
+  EXPECT_NEAR((back_with(nearest).target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
 }
 
 TEST(NextPosition, LaterScansEraseKeptCandidatesAndTheLoopStops) {

@@ -222,6 +222,7 @@ nlohmann::json run_json(const core::reconstruct::Reconstruction& loop, const Rec
       j["gain"] = s.plan.gain;
       j["from_node"] = s.plan.node;
       j["tree"] = s.plan.tree;
+      j["exploring"] = s.plan.exploring;
       nlohmann::json path = nlohmann::json::array();
       for (const auto& q : s.path) path.push_back({q.x(), q.y()});
       j["path"] = path;

@@ -63,6 +63,10 @@ int main(int argc, char** argv) {
   app.add_option("--gain-saturation", loop.planner.gain_saturation,
                  "ranking positions, a gain counts at most this much (0: no limit)")
       ->capture_default_str();
+  app.add_option("--explore-gain", loop.planner.explore_gain,
+                 "while a position with this gain is left, pass over those with less "
+                 "(exploration before detail; 0: off)")
+      ->capture_default_str();
   bool by_line = false;
   app.add_flag("--plan-by-line", by_line,
                "the planner's ways by the straight line, not the mobility grid's paths");

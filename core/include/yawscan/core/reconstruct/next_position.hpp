@@ -57,6 +57,10 @@ struct PlannerConfig {
   GoBack go_back = GoBack::kNearest;
   // Ranking positions, a gain counts at most this much (0: no limit).
   double gain_saturation = 0.0;
+  // Exploration before detail (0: off): while a position with at least this gain is left — in
+  // the current node's open trees or kept by any open tree, and reachable — the rules pass over
+  // positions with less, as if it were min_gain; the trees stay open at min_gain for later.
+  double explore_gain = 0.0;
 };
 
 // R(r) and its two factors.
@@ -90,6 +94,7 @@ struct Plan {
   double gain = 0.0;  // R·S at the target
   int node = -1;      // the node whose tree the target comes from
   int tree = -1;
+  bool exploring = false;  // explore_gain was the least gain worth a scan
 };
 
 // How far the robot drives to a position (the mobility grid's path length; infinity: no path).
@@ -118,7 +123,9 @@ class TopologicalMap {
   const PlannerConfig& config() const { return config_; }
 
  private:
-  Plan go_back(const HexMap& map, const Eigen::Vector2d& here, const Travel& travel) const;
+  Plan go_back(const HexMap& map, const Eigen::Vector2d& here, const Travel& travel,
+               double floor) const;
+  double gain_floor(const HexMap& map, const std::vector<float>& e, const Travel& travel) const;
   bool repeats(const Eigen::Vector2d& p) const;
   void forget_candidates_near(const Eigen::Vector2d& p);
   PlannerConfig config_;
