@@ -285,8 +285,10 @@ double TopologicalMap::gain_floor(const HexMap& map, const std::vector<float>& e
         !repeats(p))
       return config_.explore_gain;
   }
-  for (const ScanNode& n : nodes_)
+  // The earlier nodes' kept candidates (the current node's are its map's cells, above).
+  for (std::size_t i = 0; i + 1 < nodes_.size(); ++i)
     for (int t = 0; t < 8; ++t) {
+      const ScanNode& n = nodes_[i];
       if (!n.open[std::size_t(t)]) continue;
       for (const Candidate& k : n.candidates[std::size_t(t)]) {
         if (repeats(k.position) || (travel && !std::isfinite(travel(k.position)))) continue;

@@ -40,6 +40,14 @@ void put(HexMap& m, double x, double y, float s) {
   m.coverage[std::size_t(c)] = s;
 }
 
+// The plan from `second` after the scans `first` and `second`.
+Plan plan_after(const PlannerConfig& c, const HexMap& first, const HexMap& second) {
+  TopologicalMap topo(c);
+  topo.add_scan(first);
+  topo.add_scan(second);
+  return topo.next(second);
+}
+
 TEST(ReliableRange, RisesWithOverlapAndFallsWithRange) {
   PlannerConfig c;
   EXPECT_DOUBLE_EQ(reliable_range_weight(0.0, c), 0.0);  // the same place: nothing new
@@ -270,11 +278,8 @@ TEST(NextPosition, GoesBackToTheOpenTreeWorthMostPerWay) {
   HexMap second = flat_map({9.0, 0.0});
   put(second, 0.0, 4.0, 1000.0f);  // half seen since: 1000 * 6 / 15.8 = 378 per way, south 155
   put(second, 0.0, -3.0, 400.0f);
-  const auto plan_with = [&](PlannerConfig c, const HexMap& at) {
-    TopologicalMap topo(c);
-    topo.add_scan(first);
-    topo.add_scan(at);
-    return topo.next(at);
+  const auto plan_with = [&](const PlannerConfig& c, const HexMap& at) {
+    return plan_after(c, first, at);
   };
   PlannerConfig nearest;
   nearest.max_range_m = 9.0;
@@ -348,10 +353,12 @@ TEST(NextPosition, ASaturatedGainLetsTheNearerPositionWin) {
 // tree, the smaller ones are passed over; they are taken once none is left.
 TEST(NextPosition, ExploresBeforeDetail) {
   HexMap m = flat_map({0, 0});
-  put(m, 3.0, 0.0, 300.0f);    // a corner: 300 * 6 / 9 = 200 per way
-  put(m, -8.0, 0.0, 1000.0f);  // a room: R(8 m) = 0.75, 750 * 6 / 14 = 321 per way
+  put(m, 3.0, 0.0, 300.0f);    // a corner: gain 300
+  put(m, -8.0, 0.0, 1000.0f);  // a room: R(8 m) = 0.75, gain 750
   PlannerConfig c;
-  c.way_decay_per_m = 0.5;  // 300 * e^-1.5 = 67 against 750 * e^-4 = 14: the corner first
+  // NBVP's weight: 300 * e^-1.5 = 67 against 750 * e^-4 = 14, the corner first (by the gain per
+  // time the room would win: 200 against 321).
+  c.way_decay_per_m = 0.5;
   PlannerConfig explore = c;
   explore.explore_gain = 700.0;
   const auto plan_with = [](const PlannerConfig& config, const HexMap& map) {
@@ -382,10 +389,7 @@ TEST(NextPosition, ExploresBeforeDetail) {
   put(end, 0.0, 4.0, 1000.0f);
   put(end, 0.0, -3.0, 400.0f);
   const auto back_with = [&](const PlannerConfig& config) {
-    TopologicalMap topo(config);
-    topo.add_scan(start);
-    topo.add_scan(end);
-    return topo.next(end);
+    return plan_after(config, start, end);
   };
   PlannerConfig nearest;
   nearest.max_range_m = 9.0;
@@ -397,6 +401,16 @@ TEST(NextPosition, ExploresBeforeDetail) {
   EXPECT_EQ(north.decision, Decision::kGoBack);
   EXPECT_TRUE(north.exploring);
   EXPECT_NEAR((north.target - Eigen::Vector2d(0.0, 4.0)).norm(), 0.0, 0.1);
+  // No path north: exploring does not hold the robot to it.
+  const Travel no_north = [](const Eigen::Vector2d& p) {
+    return p.y() > 1.0 ? std::numeric_limits<double>::infinity() : std::hypot(p.x() - 9.0, p.y());
+  };
+  TopologicalMap blocked(nearest);
+  blocked.add_scan(start);
+  blocked.add_scan(end);
+  const Plan around = blocked.next(end, no_north);
+  EXPECT_FALSE(around.exploring);
+  EXPECT_NEAR((around.target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
   nearest.explore_gain = 1100.0;  // north kept 2000, but the latest map shows 1000 left
   EXPECT_NEAR((back_with(nearest).target - Eigen::Vector2d(0.0, -3.0)).norm(), 0.0, 0.1);
 }

@@ -7,7 +7,8 @@
 //  * Equation 3: E(c) = k · R(r(c)) · S(c) · w(d(c)), r the range from the scanner, d the way the
 //    robot drives there (`Travel`: the mobility grid's path length; else the straight line),
 //    w(d) = scan_cost_m / (d + scan_cost_m) (the gain per time), k = 1 / the maximum of the rest
-//    (E in [0, 1]; the gain itself, R·S, is what the rules compare with `min_gain`).
+//    (E in [0, 1]; the gain itself, R·S, is what the rules compare with `min_gain`, or with
+//    `explore_gain` while exploring).
 //  * Equation 4: E(c) = eq. 3 · f(θ(c)), f the current node's connection function:
 //    f(θ) = closed_weight + (1 − closed_weight) · Σ_open w(θ − θ_t), w the triangle of half-width
 //    45° about each of the 8 tree directions θ_t = t · 45° (a partition of unity over open trees).
@@ -58,7 +59,8 @@ struct PlannerConfig {
   // Ranking positions, a gain counts at most this much (0: no limit).
   double gain_saturation = 0.0;
   // Exploration before detail (0: off): while a position with at least this gain is left — in
-  // the current node's open trees or kept by any open tree, and reachable — the rules pass over
+  // the current node's open trees, or kept by an earlier node's open tree with that gain now (the
+  // kept gain where the latest map does not see it), and reachable — the rules pass over
   // positions with less, as if it were min_gain; the trees stay open at min_gain for later.
   double explore_gain = 0.0;
 };
