@@ -313,8 +313,10 @@ Plan TopologicalMap::go_back(const HexMap& map, const Eigen::Vector2d& here, con
       if (!nodes_[i].open[std::size_t(t)]) continue;
       for (const Candidate& k : nodes_[i].candidates[std::size_t(t)]) {
         if (repeats(k.position)) continue;
-        if (floor > config_.min_gain && kept_gain(map, k, nodes_[i].position, config_) < floor)
-          continue;
+        const double now = plan.exploring || config_.go_back != GoBack::kNearest
+                               ? kept_gain(map, k, nodes_[i].position, config_)
+                               : k.gain;
+        if (plan.exploring && now < floor) continue;
         const double line = (k.position - here).norm();
         const double d = travel ? travel(k.position) : line;
         const bool no_path = !std::isfinite(d);
@@ -323,7 +325,7 @@ Plan TopologicalMap::go_back(const HexMap& map, const Eigen::Vector2d& here, con
         double rank = no_path ? line : d, gain = k.gain;
         double score = config_.go_back == GoBack::kNearest ? k.gain : 0.0;
         if (config_.go_back != GoBack::kNearest && !no_path) {
-          gain = kept_gain(map, k, nodes_[i].position, config_);
+          gain = now;
           score = worth(gain, config_) * range_cost_weight(d, config_);
           rank = -score;
         }
